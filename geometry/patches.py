@@ -24,6 +24,14 @@ Layout errors are reported before any gmsh call: an even count (node lines of
 (m, 0) modes would pass through symmetric pairs of patches, paper §3), patches
 overlapping their neighbours (Δθ ≥ 2π/N), a patch leaving its rim face.
 
+Mesh (params/piezo_mesh.toml, :func:`mesh_sizes`): member h of a family in
+which EVERY size is its h = 1 value times h (bulk, tread/flange, web, rim zone,
+patches, the edges of the bonded faces and the grading length there), so the
+members are geometrically similar and K² converges at an observable order. The
+edges of each bonded face are lines of a steel/PZT bimaterial corner, where the
+strain and the charge density concentrate (singular field); they get the
+finest size.
+
 Physical groups (pipeline.contracts: the names are the contract): ``wheel``
 (volume), ``patch_kk_front``/``patch_kk_back`` (volumes), the electrodes
 above (surfaces), ``contact`` (point) and the wheel surfaces named by
@@ -40,6 +48,8 @@ from typing import Any
 import numpy as np
 
 from pipeline.errors import ParameterError
+from pipeline.params import Spec
+from pipeline.params import load as load_params
 
 SIDES = ("front", "back")
 FACE = {"front": "rim_face_field", "back": "rim_face_flange"}
@@ -170,30 +180,71 @@ def electrode_surfaces(patches: list[Patch], volumes: Mapping[str, int], tol: fl
     return out
 
 
-def _mesh_sizes(wp, pz, h_scale, h_patch_m, named, patch_vols) -> float:
+# Mesh-size family of the patched wheel (params/piezo_mesh.toml, owned by this stage so that
+# a change of geometry/wheel.toml's solid sizes does not change the refinement study).
+MESH_SCHEMA = {
+    "mesh.bulk_size_m": Spec("m", 1e-3, 1.0, "bulk element size at h = 1 (hub)"),
+    "mesh.tread_size_m": Spec("m", 1e-3, 1.0, "element size at the tread and flange at h = 1"),
+    "mesh.web_size_m": Spec("m", 1e-3, 1.0, "element size in the web at h = 1"),
+    "mesh.rim_size_m": Spec("m", 1e-3, 1.0, "element size in the rim zone at h = 1"),
+    "mesh.rim_zone_m": Spec("m", 0.0, 1.0, "distance from the flat rim faces refined to rim_size"),
+    "mesh.patch_size_m": Spec("m", 1e-4, 1.0, "element size in the patches at h = 1"),
+    "mesh.edge_size_m": Spec("m", 1e-4, 1.0,
+                             "element size at the edges of the bonded faces at h = 1"),
+    "mesh.edge_zone_m": Spec("m", 0.0, 1.0,
+                             "grading distance from those edges at h = 1 (scaled with h)"),
+}
+
+
+def load_mesh(path) -> dict:
+    """Read and validate ``params/piezo_mesh.toml`` (sizes at h = 1, m); return flat values."""
+    return load_params(path, MESH_SCHEMA)
+
+
+def mesh_sizes(ms: Mapping[str, float], h_scale: float) -> dict[str, float]:
+    """Return the element sizes (m) of family member ``h_scale``: EVERY size is size(h=1)·h.
+
+    A uniform factor on every size (bulk, tread, web, rim zone, patches; the
+    grading distances too) makes the members geometrically similar meshes, so
+    that an error expansion in h (and Richardson extrapolation) applies.
+    Sizes are capped by the bulk size.
+    """
+    b = ms["mesh.bulk_size_m"] * h_scale
+    return {
+        "bulk": b,
+        "tread": min(ms["mesh.tread_size_m"] * h_scale, b),
+        "web": min(ms["mesh.web_size_m"] * h_scale, b),
+        "rim": min(ms["mesh.rim_size_m"] * h_scale, b),
+        "patch": min(ms["mesh.patch_size_m"] * h_scale, b),
+        "edge": min(ms["mesh.edge_size_m"] * h_scale, b),
+        "edge_zone": ms["mesh.edge_zone_m"] * h_scale,
+        "rim_zone": ms["mesh.rim_zone_m"],
+    }
+
+
+def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=()) -> None:
     """Size fields of the patched wheel (straight P1-geometry tetrahedra carrying P2 fields).
 
-    Bulk ``mesh.solid_size_m``·scale; ``mesh.solid_size_tread_m``·scale within
-    about one bulk size of the tread and flange (the contact point's
-    receptance); ``mesh.solid_size_web_m``·scale in the web; the patches
-    ``h_patch_m`` (default: the patch thickness, at most the tread size: one P2
-    layer through the thickness represents the linear bending strain and the
-    quadratic potential across it exactly). geometry/wheel.py's own sizing is
-    not used: its curved-P2 safeguards (curvature sizing, flange cap) are not
-    needed for straight elements and would make the mesh independent of the
-    scale.
+    ``sz`` from :func:`mesh_sizes`: the bulk size everywhere, graded (linear
+    threshold over one bulk size) down to the tread size near the tread and
+    flange (the contact point's receptance), to the web size in the web, to the
+    rim size within ``rim_zone`` of the flat rim faces (the rim under and around
+    the patches, which carries the patches' strain), and the patch size inside
+    the patches. geometry/wheel.py's own sizing is not used: its curved-P2
+    safeguards (curvature sizing, flange cap) are not needed for straight
+    elements and would make the mesh independent of the scale.
     """
     import gmsh
 
-    h = wp["mesh.solid_size_m"] * h_scale
-    h_t = min(wp["mesh.solid_size_tread_m"] * h_scale, h)
-    h_w = min(wp["mesh.solid_size_web_m"] * h_scale, h)
-    hp = h_patch_m if h_patch_m is not None else min(pz["patches.thickness_m"], h_t)
+    h = sz["bulk"]
     f = gmsh.model.mesh.field
     fields = []
-    for faces, size, dist in (
-        (named.get("tread", []) + named.get("flange", []), h_t, h),
-        (named.get("web_face_field", []) + named.get("web_face_flange", []), h_w, 0.5 * h),
+    for faces, size, dmin in (
+        (named.get("tread", []) + named.get("flange", []), sz["tread"], 0.5 * sz["tread"]),
+        (named.get("web_face_field", []) + named.get("web_face_flange", []), sz["web"],
+         0.5 * sz["web"]),
+        (named.get("rim_face_field", []) + named.get("rim_face_flange", []), sz["rim"],
+         max(sz["rim_zone"], 0.5 * sz["rim"])),
     ):
         if not faces:
             continue
@@ -204,11 +255,22 @@ def _mesh_sizes(wp, pz, h_scale, h_patch_m, named, patch_vols) -> float:
         f.setNumber(t, "InField", d)
         f.setNumber(t, "SizeMin", size)
         f.setNumber(t, "SizeMax", h)
-        f.setNumber(t, "DistMin", 0.5 * size)
-        f.setNumber(t, "DistMax", 0.5 * size + dist)
+        f.setNumber(t, "DistMin", dmin)
+        f.setNumber(t, "DistMax", dmin + h)
+        fields.append(t)
+    if bond_edges and sz["edge"] < sz["patch"]:
+        d = f.add("Distance")
+        f.setNumbers(d, "CurvesList", list(bond_edges))
+        f.setNumber(d, "Sampling", 100)
+        t = f.add("Threshold")
+        f.setNumber(t, "InField", d)
+        f.setNumber(t, "SizeMin", sz["edge"])
+        f.setNumber(t, "SizeMax", h)
+        f.setNumber(t, "DistMin", 0.5 * sz["edge"])
+        f.setNumber(t, "DistMax", 0.5 * sz["edge"] + sz["edge_zone"])
         fields.append(t)
     cst = f.add("Constant")
-    f.setNumber(cst, "VIn", hp)
+    f.setNumber(cst, "VIn", sz["patch"])
     f.setNumber(cst, "VOut", 1e22)
     f.setNumbers(cst, "VolumesList", patch_vols)
     fields.append(cst)
@@ -216,28 +278,27 @@ def _mesh_sizes(wp, pz, h_scale, h_patch_m, named, patch_vols) -> float:
     f.setNumbers(fm, "FieldsList", fields)
     f.setAsBackgroundMesh(fm)
     gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-    gmsh.option.setNumber("Mesh.MeshSizeMin", 0.2 * min(h_t, h_w, hp))
+    gmsh.option.setNumber("Mesh.MeshSizeMin", 0.2 * min(sz["tread"], sz["web"], sz["rim"],
+                                                        sz["patch"], sz["edge"]))
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-    return hp
 
 
 def build(
     wheel_params: Mapping[str, Any],
     pz: Mapping[str, Any],
+    mesh_params: Mapping[str, float],
     h_scale: float = 1.0,
-    h_patch_m: float | None = None,
     verbose: bool = False,
 ) -> dict[str, Any]:
     """Build and mesh (linear tetrahedra) the wheel with its patches; return the mesh data.
 
-    ``h_scale`` multiplies every wheel mesh size (geometry/wheel.toml); the patch
-    size is ``h_patch_m`` (default: half the patch thickness, i.e. two layers of
-    elements through it, and at most the tread size). Returns a dict with
+    ``mesh_params``: validated params/piezo_mesh.toml (sizes at h = 1); every
+    size is multiplied by ``h_scale`` (:func:`mesh_sizes`). Returns a dict with
     ``p`` (3, n) node coordinates (m), ``t`` (4, ne) tets (0-based), ``volumes``
     name -> element index array, ``surfaces`` name -> (3, nf) triangles,
-    ``contact`` (3,), ``patches`` (the layout).
+    ``contact`` (3,), ``patches`` (the layout), ``sizes`` (the element sizes, m).
     """
     from geometry import wheel
 
@@ -269,7 +330,10 @@ def build(
         for name, ss in named.items():
             if name is not None:
                 gmsh.model.addPhysicalGroup(2, sorted(set(ss)), name=name)
-        _mesh_sizes(wheel_params, pz, h_scale, h_patch_m, named, list(new_vols.values()))
+        sizes = mesh_sizes(mesh_params, h_scale)
+        bond_edges = sorted({abs(c) for name, sf in electrodes.items() if name.endswith("ground")
+                             for _, c in gmsh.model.getBoundary([(2, sf)], oriented=False)})
+        _mesh_sizes(sizes, named, list(new_vols.values()), bond_edges)
         gmsh.model.mesh.generate(3)
         tags, coords, _ = gmsh.model.mesh.getNodes()
         index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
@@ -298,4 +362,5 @@ def build(
         "surfaces": {k: remap[v] for k, v in surfaces.items()},
         "contact": np.array([0.0, yc, rc]),
         "patches": patches,
+        "sizes": sizes,
     }

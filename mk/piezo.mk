@@ -3,21 +3,22 @@
 # design, shunted receptances (reduced model and full FE) and added damping.
 #
 # One recipe writes coupling.npz (pipeline/contracts.py), response.npz, tables.json,
-# summary.json and Figs 7, 8, 12. PIEZO_H is the mesh-size factor on geometry/wheel.toml
-# (production value from `make convergence`: the two finest K^2 differ by < 2 %).
+# summary.json and Figs 7, 8, 12. PIEZO_H is the member of the mesh-size family of
+# params/piezo_mesh.toml (every size times PIEZO_H; production value from
+# `make convergence`: from PIEZO_H on, each refinement changes K^2 by < 2 %).
 
 PIEZO_H     ?= 2.0
 PIEZO_MODES ?= 45
 PIEZO_DEPS  := pipeline/piezo.py pipeline/piezo_fe.py pipeline/piezo_material.py pipeline/shunt.py \
                pipeline/forms.py pipeline/linalg.py pipeline/modal3d.py pipeline/modal.py \
                pipeline/scenarios.py geometry/patches.py geometry/wheel.py geometry/__init__.py \
-               geometry/wheel.toml params/piezo.toml $(COMMON)
+               geometry/wheel.toml params/piezo.toml params/piezo_mesh.toml $(COMMON)
 PIEZO_FIGS  := $(FIG)/fig12_patch_layout.png $(FIG)/fig07_shunted_response.png $(FIG)/fig08_half_power.png
 PIEZO_OUT   := $(R)/piezo/coupling.npz $(R)/piezo/response.npz $(R)/piezo/tables.json \
                $(R)/piezo/summary.json
 
 $(PIEZO_OUT) $(PIEZO_FIGS) &: $(PIEZO_DEPS) | $(ENV) ## piezo wheel: K^2, C^S, Theta, Table 7/8, Figs 7, 8, 12
-	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml -o $(R)/piezo/coupling.npz \
+	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml -o $(R)/piezo/coupling.npz \
 	  --h-scale $(PIEZO_H) --modes $(PIEZO_MODES) --figures $(FIG)
 
 piezo: $(R)/piezo/summary.json ## the piezo stage (alias)
@@ -25,13 +26,13 @@ piezo: $(R)/piezo/summary.json ## the piezo stage (alias)
 
 # make bench: short + open eigenproblems at the production mesh (wall time, peak RSS)
 $(R)/bench/piezo.json: $(PIEZO_DEPS) | $(ENV) ## piezo: wall time and peak memory of the short + open solves
-	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml \
+	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml \
 	  -o $(R)/bench/piezo_run/piezo/coupling.npz --h-scale $(PIEZO_H) --modes $(PIEZO_MODES) \
 	  --full-fe-points 0 --figures $(R)/bench/piezo_run/figures --bench $@
 
 # make convergence: K^2 of (2,0), (3,0) under mesh refinement
 $(R)/piezo/convergence.json: $(PIEZO_DEPS) | $(ENV) ## piezo: K^2 under mesh refinement
-	nice $(PY) -m pipeline.piezo_convergence geometry/wheel.toml params/piezo.toml -o $@
+	nice $(PY) -m pipeline.piezo_convergence geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml -o $@
 
 ALL_TARGETS   += $(PIEZO_OUT) $(PIEZO_FIGS)
 BENCH_TARGETS += $(R)/bench/piezo.json

@@ -5,7 +5,10 @@ Physics card
 Model: the free 3D wheel (geometry/wheel.toml, steel of Table 2) with 15 + 15
 PZT patches (Table 6, params/piezo.toml) bonded on the flat rim faces
 (geometry/patches.py), P2 tetrahedra for u everywhere and φ in the patches
-(pipeline.piezo_fe, forms in pipeline.forms). Each patch's ground electrode is
+(pipeline.piezo_fe, forms in pipeline.forms); mesh: member ``h_scale`` of the
+size family params/piezo_mesh.toml (every size times h; the bonded-face edges of
+the patches, where the steel/PZT corner concentrates strain and charge, graded
+finest; geometry/patches.py). Each patch's ground electrode is
 its bonded face (φ = 0); circuit j joins the hot electrodes of the front and
 back patch at angle θ_j, the back one with polarity ``circuits.back_polarity``
 (one voltage unknown per circuit, equipotential electrodes).
@@ -56,6 +59,7 @@ from .materials import solid
 from .progress import Progress
 
 TWO_PI = 2 * math.pi
+MESH_TOML = Path(__file__).resolve().parent.parent / "params" / "piezo_mesh.toml"
 TARGETS = ((2, 0), (3, 0))
 # Table 8's four cases, as the paper's §4.2 defines them: (shunt, target mode) per
 # circuit group. They are defined here, not read from params/scenarios/, so that editing
@@ -102,11 +106,14 @@ def facet_index(mesh, tri: np.ndarray) -> np.ndarray:
 def build_model(
     wheel_params: dict,
     pz: dict,
+    mesh_params: dict,
     h_scale: float,
     d31_source: str | None = None,
-    h_patch_m: float | None = None,
 ):
-    """Mesh the wheel with patches and assemble the coupled FE; return (geo, mesh, assembled)."""
+    """Mesh the wheel with patches and assemble the coupled FE; return (geo, mesh, assembled).
+
+    ``mesh_params``: params/piezo_mesh.toml (geometry.patches.load_mesh), sizes at h = 1.
+    """
     import logging
 
     from skfem import MeshTet
@@ -114,7 +121,7 @@ def build_model(
     from geometry import patches as gp
 
     logging.getLogger("skfem").setLevel(logging.ERROR)
-    geo = gp.build(wheel_params, pz, h_scale=h_scale, h_patch_m=h_patch_m)
+    geo = gp.build(wheel_params, pz, mesh_params, h_scale=h_scale)
     mesh = MeshTet(geo["p"], geo["t"])
     steel = solid("wheel_steel")
     mat = pm.from_params(pz, d31_source)
@@ -451,23 +458,27 @@ def main(
     full_fe_points: int = 5,
     figures: str | Path | None = "results/figures",
     bench: str | Path | None = None,
+    mesh_toml: str | Path = MESH_TOML,
 ) -> dict:
-    """Run the stage; ``output`` is ``results/piezo/coupling.npz``. Returns the summary."""
+    """Run the stage; ``output`` is ``results/piezo/coupling.npz``. Returns the summary.
+
+    ``mesh_toml``: the mesh-size family (params/piezo_mesh.toml), member ``h_scale``.
+    """
+    from geometry import patches as gp
     from geometry import wheel
 
     t_start = time.perf_counter()
     wp = wheel.load_wheel(wheel_toml)
     pz = pm.load(piezo_toml)
+    ms = gp.load_mesh(mesh_toml)
     if d31_source is not None:
         pz["material.d31_source"] = d31_source
     mat0 = pm.from_params(pz)  # validates the material before meshing
     out = Path(output)
-    from geometry import patches as gp
-
     gp.layout(pz, wheel.flat_faces(wp))  # layout errors before any gmsh call
     with Progress("piezo: mesh + assemble"):
         t0 = time.perf_counter()
-        geo, mesh, a, mat = build_model(wp, pz, h_scale)
+        geo, mesh, a, mat = build_model(wp, pz, ms, h_scale)
         t_build = time.perf_counter() - t0
     n_c = a.n_circuits
     with Progress("piezo: short + open eigenproblems"):
@@ -508,6 +519,8 @@ def main(
         "d31_source": pz["material.d31_source"],
         "f_max_computed_hz": float(f_s[-1]),
     }
+    summary.update({f"mesh_{k}_size_m": v for k, v in geo["sizes"].items()
+                    if k not in ("rim_zone", "edge_zone")})
 
     def nearest(lams, target):
         return lams[int(np.argmin(abs(lams - target)))]
@@ -702,7 +715,7 @@ def main(
         "d31_source": pz["material.d31_source"],
         "full_fe_points": full_fe_points,
     }
-    inputs = [wheel_toml, piezo_toml]
+    inputs = [wheel_toml, piezo_toml, mesh_toml]
     prov = provenance(inputs, params_used)
     fam_arr = np.array([str(x) for x in fam_s])
     write_npz(
@@ -795,8 +808,10 @@ def cli(argv: list[str] | None = None) -> dict:
     ap.add_argument("piezo", help="params/piezo.toml")
     ap.add_argument("-o", "--output", required=True, help="results/piezo/coupling.npz")
     ap.add_argument(
-        "--h-scale", type=float, default=2.0, help="mesh size factor on geometry/wheel.toml"
+        "--h-scale", type=float, default=2.0,
+        help="member of the mesh-size family: factor on every size of --mesh",
     )
+    ap.add_argument("--mesh", default=str(MESH_TOML), help="params/piezo_mesh.toml (h = 1 sizes)")
     ap.add_argument("--modes", type=int, default=45, help="number of modes per condition")
     ap.add_argument("--d31", choices=("paper", "dataset"), default=None, help="override d31_source")
     ap.add_argument(
@@ -817,6 +832,7 @@ def cli(argv: list[str] | None = None) -> dict:
         full_fe_points=a.full_fe_points,
         figures=a.figures,
         bench=a.bench,
+        mesh_toml=a.mesh,
     )
 
 

@@ -1,0 +1,42 @@
+"""Mesh-size family of the patched wheel and the convergence summary (fast, no meshing)."""
+
+import pytest
+
+from geometry import patches as gp
+from pipeline.errors import ParameterError
+from pipeline.piezo import MESH_TOML
+from pipeline.piezo_convergence import summarise
+
+
+def test_every_size_scales_with_h():
+    """Members of the family are similar meshes: each size (and grading length) is size(1)·h."""
+    ms = gp.load_mesh(MESH_TOML)
+    s1, s2 = gp.mesh_sizes(ms, 1.0), gp.mesh_sizes(ms, 1.7)
+    for k in ("bulk", "tread", "web", "rim", "patch", "edge", "edge_zone"):
+        assert s2[k] == pytest.approx(1.7 * s1[k], rel=1e-12), k
+    # the refined zones are finer than the bulk, the bonded-face edges finer than the patch
+    assert s1["edge"] < s1["patch"] < s1["rim"] <= s1["bulk"]
+
+
+def test_bad_mesh_file_is_a_one_line_error(tmp_path):
+    bad = tmp_path / "piezo_mesh.toml"
+    bad.write_text(MESH_TOML.read_text().replace("patch_size_m = 0.010", "patch_size_m = -0.01"))
+    with pytest.raises(ParameterError, match="patch_size_m"):
+        gp.load_mesh(bad)
+
+
+def test_summary_recovers_order_and_limit_of_a_power_law():
+    """K(h) = K0 + C h^p on the study's ratios: the summary returns p, K0 and the production h."""
+    K0, C, p = 0.008, 2e-4, 1.6
+    hs = (2.83, 2.38, 2.0, 1.68)
+    rows = [{"h_scale": h, "K2_2_0": K0 + C * h**p, "K2_3_0": K0 - 0.5 * C * h**p} for h in hs]
+    res = summarise(rows)
+    for key in ("K2_2_0", "K2_3_0"):
+        assert res[f"observed_order_{key}"] == pytest.approx(p, rel=1e-6)
+        assert res[f"extrapolated_{key}"] == pytest.approx(K0, rel=1e-9)
+        assert res[f"rel_dev_from_extrapolated_{key}"][-1] == pytest.approx(
+            (rows[-1][key] - K0) / K0, rel=1e-9)
+    # K2_2_0 steps: 2.9 %, 2.3 %, 1.7 % (by hand: h^1.6 = 5.28, 4.00, 3.03, 2.29), so the
+    # coarsest h from which every further step is < 2 % is h = 2.0
+    assert res["rel_change_K2_2_0"] == pytest.approx([0.0291, 0.0227, 0.0174], abs=2e-4)
+    assert res["production_h_scale"] == 2.0
