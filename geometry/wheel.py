@@ -147,6 +147,8 @@ SCHEMA: dict[str, Spec] = {
     "mesh.solid_size_m": Spec("m", 1e-3, 0.15, "3D bulk element size"),
     "mesh.solid_size_tread_m": Spec("m", 5e-4, 0.15, "3D size at the tread"),
     "mesh.solid_size_web_m": Spec("m", 5e-4, 0.15, "3D element size in the web"),
+    "mesh.size_axle_m": Spec("m", 5e-4, 0.15, "2D element size in the axle (wheelset only)",
+                             required=False, default=None),
     "mesh.curvature_n": Spec("-", 0, 100, "elements per 2π of arc on curved boundaries (0: off)",
                              kind=int, required=False, default=8),
     # wheelset
@@ -654,12 +656,19 @@ def _add_section_surfaces(gmsh, p, wheelset, to_xyz):
 
 def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
                    tread: list[int] | None = None, web: list[int] | None = None,
-                   contact: int | None = None, curvature_n: int | None = None) -> None:
+                   contact: int | None = None, curvature_n: int | None = None,
+                   axle: tuple[list[int], list[int], list[int]] | None = None,
+                   similar: bool = False) -> None:
     """Size fields: fine at the tread/flange/contact, medium in the web, bulk elsewhere.
 
     ``tread``/``web`` are curve tags (dim 2) or surface tags (dim 3) to measure
     the distance from; ``scale`` multiplies every size (the ``h`` override);
     ``curvature_n`` (default ``mesh.curvature_n``, 8) elements per 2π of arc.
+    ``axle`` = (wheel surface tags, axle surface tags, wheel-seat curve tags) of
+    a 2D wheelset: the wheels keep exactly the fields above (gmsh ``Restrict``),
+    the axle grades from the bulk size at the wheel seats to ``mesh.size_axle_m``
+    (scaled). The axle is a slender shaft whose modes below
+    6 kHz have wavelengths of tens of centimetres, so it needs no wheel-size mesh.
     """
     import gmsh
 
@@ -668,8 +677,14 @@ def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
     pre = "" if dim == 2 else "solid_"
     h = p[f"mesh.{pre}size_m"] * scale
     # at least ~2.5 elements across the flange, whatever the scale: a coarser
-    # flange gives inverted curved elements and a wrong flange mass
-    h_t = min(p[f"mesh.{pre}size_tread_m"] * scale, h, 0.4 * p["flange.thickness_m"])
+    # flange gives inverted curved elements and a wrong flange mass. A refinement
+    # study (``similar``) drops the cap and scales the curvature sizing too, so
+    # that every size of the family is proportional to ``scale``.
+    h_t = min(p[f"mesh.{pre}size_tread_m"] * scale, h)
+    if similar:
+        curvature_n = max(1, round(curvature_n / scale))
+    else:
+        h_t = min(h_t, 0.4 * p["flange.thickness_m"])
     h_w = min(p[f"mesh.{pre}size_web_m"] * scale, h)
     f = gmsh.model.mesh.field
     ents = "CurvesList" if dim == 2 else "SurfacesList"
@@ -696,14 +711,46 @@ def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
         f.setNumber(t2, "InField", d2)
         f.setNumber(t2, "SizeMin", h_w)
         f.setNumber(t2, "SizeMax", h)
-        f.setNumber(t2, "DistMin", t_max)
-        f.setNumber(t2, "DistMax", t_max + 3 * h)
+        # 2D: the calibrated section mesh (refined zone reaching one web thickness
+        # beyond the web faces). 3D: every web point lies within t/2 of a web face,
+        # so the fine zone stops there and grades to the bulk size over 2h; the
+        # thin web then gets h_w without paying for it in the rim and hub.
+        d_in = t_max if dim == 2 else 0.5 * t_max
+        d_out = d_in + (3 * h if dim == 2 else float(p.get("mesh.solid_web_grading", 2.0)) * h)
+        f.setNumber(t2, "DistMin", d_in)
+        f.setNumber(t2, "DistMax", d_out)
         fields.append(t2)
+    h_max = h
+    if axle is not None and p.get("mesh.size_axle_m") is not None:
+        h_a = p["mesh.size_axle_m"] * scale
+        h_max = max(h, h_a)
+        cw = f.add("Constant")  # the bulk size in the wheels (MeshSizeMax no longer caps it)
+        f.setNumber(cw, "VIn", h)
+        fw = f.add("Min")
+        f.setNumbers(fw, "FieldsList", [cw] + fields)
+        rw = f.add("Restrict")
+        f.setNumber(rw, "InField", fw)
+        f.setNumbers(rw, "SurfacesList", axle[0])
+        # graded from the wheel size at the wheel seats (the press fit carries the
+        # wheel-axle coupling) to h_a along the axle body
+        da = f.add("Distance")
+        f.setNumbers(da, "CurvesList", axle[2])
+        f.setNumber(da, "Sampling", 100)
+        ca = f.add("Threshold")
+        f.setNumber(ca, "InField", da)
+        f.setNumber(ca, "SizeMin", h)
+        f.setNumber(ca, "SizeMax", h_a)
+        f.setNumber(ca, "DistMin", 2 * h)
+        f.setNumber(ca, "DistMax", 2 * h + 3 * h_a)
+        ra = f.add("Restrict")
+        f.setNumber(ra, "InField", ca)
+        f.setNumbers(ra, "SurfacesList", axle[1])
+        fields = [rw, ra]
     if fields:
         fm = f.add("Min")
         f.setNumbers(fm, "FieldsList", fields)
         f.setAsBackgroundMesh(fm)
-    gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", h_max)
     gmsh.option.setNumber("Mesh.MeshSizeMin", 0.25 * min(h_t, h_w))
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
@@ -835,7 +882,11 @@ def build_section(params: Mapping[str, Any], out_msh: str | Path, h: float | Non
         tread = [t for k in ("tread", "flange", "tread_2", "flange_2") for t in curves.get(k, [])]
         web = [t for k in ("web_face_field", "web_face_flange", "web_face_field_2",
                            "web_face_flange_2") for t in curves.get(k, [])]
-        set_mesh_sizes(params, 2, scale, tread, web, contact)
+        axle = None
+        if wheelset:
+            axle = ([surfaces["wheel_1"], surfaces["wheel_2"]], [surfaces["axle"]],
+                    curves["hub_bore"] + curves["hub_bore_2"])
+        set_mesh_sizes(params, 2, scale, tread, web, contact, axle=axle)
         gmsh.option.setNumber("Mesh.Algorithm", 6)
         info.update(_mesh_and_write(gmsh, 2, order, out_msh))
     rc, yc = contact_point(params)
@@ -967,10 +1018,13 @@ def _dist_to_polyline(q: np.ndarray, pts: np.ndarray) -> float:
 
 
 def build_solid(params: Mapping[str, Any], out_msh: str | Path, h: float | None = None,
-                order: int = 2, verbose: bool = False) -> dict[str, Any]:
+                order: int = 2, verbose: bool = False, similar: bool = False) -> dict[str, Any]:
     """Mesh the free 3D wheel (P2 tetrahedra when ``order=2``) and write MSH 4.1.
 
-    ``h`` overrides the bulk size ``mesh.solid_size_m`` (all 3D sizes scale).
+    ``h`` overrides the bulk size ``mesh.solid_size_m`` (all 3D sizes scale);
+    ``similar``: a member of a geometrically similar refinement family
+    (:func:`set_mesh_sizes`; identical to the production mesh at h = solid_size_m
+    when the flange cap does not bind there).
     Returns ``volume_m3`` (OCC, exact geometry), ``n_nodes``, ``n_elements``.
     """
     scale = 1.0 if h is None else h / params["mesh.solid_size_m"]
@@ -983,7 +1037,8 @@ def build_solid(params: Mapping[str, Any], out_msh: str | Path, h: float | None 
         gmsh.model.addPhysicalGroup(0, [w["points"]["contact"]], name="contact")
         s = w["surfaces"]
         set_mesh_sizes(params, 3, scale, s["tread"] + s["flange"],
-                       s["web_face_field"] + s["web_face_flange"], w["points"]["contact"])
+                       s["web_face_field"] + s["web_face_flange"], w["points"]["contact"],
+                       similar=similar)
         info = {"volume_m3": vol}
         info.update(_mesh_and_write(gmsh, 3, order, out_msh))
     return info

@@ -42,6 +42,21 @@ For each harmonic m the 3D modes (twins averaged) and the axisymmetric modes
 are matched by label (n, family) and frequency; the relative difference
 |f_3D − f_axi| / f_axi is reported per mode, with its maximum.
 
+Mesh and convergence (issue 2, items 3 and 7)
+---------------------------------------------
+The production mesh is ``results/mesh/wheel_solid.msh`` with the ``[mesh]
+solid_*`` sizes of geometry/wheel.toml: bulk 35 mm, 11.4 mm at the tread and
+flange, 11 mm in the web (2-4 P2 elements through the 20-38 mm web and at
+least 4 per half-wave of the n = 3 web modes). The web size decides the
+agreement: the web-bending modes (n ≥ 1) converge from above and were
+0.4-1.7 % stiff with a 17.5 mm web size, while the (m, 0) rim modes were
+already within 0.15 %. ``converge`` (``make convergence``) refines a
+geometrically similar family of the production builder (every size ∝ h,
+:func:`geometry.wheel.build_solid` with ``similar``) and solves it with P2 on
+the curved mesh and with P1 on its straight vertices (p-refinement; the P1
+modes are lifted exactly into P2, :func:`lift_p1_to_p2`, to be classified the
+same way); it reports the observed orders and Richardson values.
+
 Inputs: a gmsh 3D mesh with volume ``wheel`` (and ``hub_bore`` for the
 clamped case); materials from ``params/materials.toml``.
 Outputs: ``modes_3d.npz`` (frequencies, labels, harmonic energies, contact
@@ -141,8 +156,10 @@ def load_solid(path: str | Path, curved: bool = True) -> Solid3D:
     if not curved:
         # add the P2 mid-edge DOFs lying on the faces of each surface group
         for name, ctype_sets in msh.cell_sets_dict.items():
+            if name.startswith("gmsh:"):
+                continue
             tri = [cells[c][i][:, :3] for c, i in ctype_sets.items() if c.startswith("triangle")]
-            if not tri or name.startswith("gmsh:"):
+            if not tri:
                 continue
             tri = np.concatenate(tri)
             mids = np.concatenate([(msh.points[tri[:, a]] + msh.points[tri[:, b]]) / 2
@@ -157,8 +174,32 @@ def load_solid(path: str | Path, curved: bool = True) -> Solid3D:
 # assembly and solution
 # ---------------------------------------------------------------------------
 
-def assemble(mesh, solid, intorder: int = 2, method: str = "blocks"):
-    """Assemble the P2 stiffness K (N/m) and mass M (kg) on ``mesh`` for ``solid``.
+def _scalar_element(order: int):
+    from skfem import ElementTetP1, ElementTetP2
+
+    if order not in (1, 2):
+        raise ParameterError(f"element order {order}: expected 1 or 2")
+    return ElementTetP1() if order == 1 else ElementTetP2()
+
+
+def lift_p1_to_p2(mesh, phi1: np.ndarray) -> np.ndarray:
+    """Return the P1 vector fields ``phi1`` (3·N_vertices, k) as P2 DOF vectors on ``mesh``.
+
+    A P1 field is exactly representable in P2: vertex values are kept and each
+    mid-edge value is the mean of its two vertices (skfem's P2 numbering: the
+    vertices, then the edges of ``mesh.edges``; vector DOFs interleaved 3j + a).
+    Used for the p-refinement study, so that P1 modes are classified by the
+    same P2 sampler as the production modes.
+    """
+    nv, ne = mesh.p.shape[1], mesh.edges.shape[1]
+    k = phi1.shape[1]
+    v = phi1.reshape(nv, 3, k)
+    mid = 0.5 * (v[mesh.edges[0]] + v[mesh.edges[1]])
+    return np.concatenate([v, mid]).reshape(3 * (nv + ne), k)
+
+
+def assemble(mesh, solid, intorder: int = 2, method: str = "blocks", order: int = 2):
+    """Assemble the P2 (or, ``order=1``, P1) stiffness K (N/m) and mass M (kg) for ``solid``.
 
     ``method="forms"`` assembles :func:`pipeline.forms.elastic_stiffness` and
     :func:`pipeline.forms.mass` on ``ElementVector(ElementTetP2())`` directly.
@@ -177,19 +218,20 @@ def assemble(mesh, solid, intorder: int = 2, method: str = "blocks"):
     ∇P2·∇P2 exactly on straight tetrahedra; the consistent mass (degree 4) is
     always integrated with degree 4. Returns ``(basis, K, M, timings)``.
     """
-    from skfem import Basis, BilinearForm, ElementTetP2, ElementVector, asm
+    from skfem import Basis, BilinearForm, ElementVector, asm
 
     from .forms import elastic_stiffness, mass
 
     t0 = time.perf_counter()
-    basis = Basis(mesh, ElementVector(ElementTetP2()), intorder=intorder)
+    el = _scalar_element(order)
+    basis = Basis(mesh, ElementVector(el), intorder=intorder)
     if method == "forms":
         K = elastic_stiffness(solid.lam, solid.mu).assemble(basis).tocsr()
         t1 = time.perf_counter()
-        mbasis = basis if intorder >= 4 else Basis(mesh, ElementVector(ElementTetP2()), intorder=4)
+        mbasis = basis if intorder >= 4 else Basis(mesh, ElementVector(el), intorder=4)
         M = mass(solid.rho).assemble(mbasis).tocsr()
     elif method == "blocks":
-        sb = Basis(mesh, ElementTetP2(), intorder=intorder)
+        sb = Basis(mesh, el, intorder=intorder)
         D = {}
         for a in range(3):
             for b in range(a, 3):
@@ -213,7 +255,7 @@ def assemble(mesh, solid, intorder: int = 2, method: str = "blocks"):
         def m_s(u, v, w):
             return solid.rho * u * v
 
-        Ms = asm(m_s, Basis(mesh, ElementTetP2(), intorder=4))
+        Ms = asm(m_s, Basis(mesh, el, intorder=4))
         M = sp.kron(Ms, sp.eye(3), format="csr")
     else:
         raise ParameterError(f"assembly method {method!r}: expected 'blocks' or 'forms'")
@@ -607,17 +649,22 @@ def label_strings(m_nd, n_nc, family) -> list[str]:
 
 def run_case(solid3d: Solid3D, solid, fmax_hz: float, bc: str = "free", solver: str = "auto",
              intorder: int = 2, n_theta: int = 48, m_max: int = 16, block: int = 12,
-             classify_kw: dict | None = None, keep_matrices: bool = False) -> dict:
+             classify_kw: dict | None = None, keep_matrices: bool = False,
+             order: int = 2) -> dict:
     """Assemble, solve to ``fmax_hz`` and classify one boundary-condition case.
 
     ``bc``: ``free`` or ``clamped`` (u = 0 on the P2 nodes of ``hub_bore``).
+    ``order=1``: P1 tetrahedra on the straight mesh (p-refinement study; free
+    only); the modes are returned lifted to P2 DOFs (:func:`lift_p1_to_p2`).
     Returns a dict with ``basis``, ``f_hz``, ``phi``, labels, twins, timings.
     """
     if bc not in ("free", "clamped"):
         raise ParameterError(f"bc = {bc!r}: expected 'free' or 'clamped'")
     if 2 * m_max >= n_theta:
         raise ParameterError(f"n_theta = {n_theta} must exceed 2 m_max = {2 * m_max} (Nyquist)")
-    basis, K, M, t_asm = assemble(solid3d.mesh, solid, intorder=intorder)
+    if order == 1 and (solid3d.curved or bc != "free"):
+        raise ParameterError("P1: free wheel on a straight mesh (load_solid(curved=False)) only")
+    basis, K, M, t_asm = assemble(solid3d.mesh, solid, intorder=intorder, order=order)
     fixed = None
     if bc == "clamped":
         if "hub_bore" not in solid3d.groups:
@@ -625,6 +672,8 @@ def run_case(solid3d: Solid3D, solid, fmax_hz: float, bc: str = "free", solver: 
         nodes = solid3d.groups["hub_bore"]
         fixed = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
     f_hz, lam, phi, info = solve_modes(K, M, fmax_hz, solver=solver, fixed=fixed, block=block)
+    if order == 1:
+        phi = lift_p1_to_p2(solid3d.mesh, phi)
     t0 = time.perf_counter()
     sampler = section_sampler(solid3d.mesh, n_theta=n_theta)
     kw = {"r_range": nodal_r_range(solid3d), **(classify_kw or {})}
@@ -763,17 +812,20 @@ def main(mesh_path: str | Path, section_path: str | Path | None, out_npz: str | 
 # h-convergence of the 3D model (issue 2, item 7)
 # ---------------------------------------------------------------------------
 
-CONV_MODES = ((0, 0, "axial"), (2, 0, "axial"), (3, 0, "axial"), (4, 0, "axial"))
+#: The modes of the study: the issue's four, and the two lowest web-bending modes
+#: (n = 1), whose error limits the 3D-axisymmetric agreement.
+CONV_MODES = ((0, 0, "axial"), (2, 0, "axial"), (3, 0, "axial"), (4, 0, "axial"),
+              (0, 1, "axial"), (1, 1, "axial"))
 
 
 def observed_order(h: np.ndarray, f: np.ndarray) -> tuple[float, float]:
     """Return (p, f∞) of f(h) = f∞ + C h^p through the three finest points (Richardson).
 
-    h is any measure proportional to the element size (here N^(−1/3), N the
-    DOF count, since the mesh generator's size knob does not scale the count
-    uniformly); the sizes need not be in a constant ratio. Computed by
-    :func:`pipeline.modal.richardson` (Roache 1998, §5.4); (NaN, NaN) if the
-    differences do not have one sign (not in the asymptotic range).
+    h is the bulk element size of a geometrically similar mesh family (every
+    size ∝ h, :func:`geometry.wheel.build_solid` with ``similar``); the sizes
+    need not be in a constant ratio. Computed by :func:`pipeline.modal.richardson`
+    (Roache 1998, §5.4); (NaN, NaN) if the differences do not have one sign
+    (not in the asymptotic range).
     """
     from . import modal
 
@@ -785,24 +837,22 @@ def observed_order(h: np.ndarray, f: np.ndarray) -> tuple[float, float]:
 def convergence(geometry: str | Path, sizes_m: list[float], out_json: str | Path,
                 section_path: str | Path | None = None, fmax_hz: float = 2200.0,
                 solver: str = "auto", work_dir: str | Path | None = None) -> dict:
-    """h-refinement of the 3D free wheel for (0,0), (2,0), (3,0), (4,0).
+    """h-refinement of the 3D free wheel for :data:`CONV_MODES`.
 
-    For each size h the wheel is meshed with ONE uniform element size
-    (:func:`pipeline.bench_modal.uniform_solid_mesh`, curved P2): the
-    production builder's sizes do not all scale with its h (the flange cap,
-    the curvature sizing), so its meshes are not a refinement sequence. The
-    3D free-wheel modes to ``fmax_hz`` are solved and classified; per mode
-    the observed order, the Richardson value f∞, each mesh's error
-    |f − f∞|/f∞ and the DOF count at which the fitted error C h^p drops below
-    0.1 % are reported, and (if ``section_path``) f∞ against the
-    axisymmetric model.
+    For each bulk size h the wheel is meshed by the production builder with
+    every size scaled by h / ``mesh.solid_size_m`` (tread, web, curvature
+    sizing; the flange cap dropped), curved P2: a geometrically similar family
+    whose member h = solid_size_m is the production mesh. The 3D free-wheel
+    modes to ``fmax_hz`` are solved and classified; per mode the observed
+    order, the Richardson value f∞, each mesh's error |f − f∞|/f∞ and the size
+    at which the fitted error C h^p drops below 0.1 % are reported, and (if
+    ``section_path``) f∞ against the axisymmetric model.
     """
     import tempfile
 
     from geometry import wheel
 
     from . import materials
-    from .bench_modal import uniform_solid_mesh
     from .io import provenance, write_json
 
     params = wheel.load_wheel(geometry)
@@ -812,23 +862,32 @@ def convergence(geometry: str | Path, sizes_m: list[float], out_json: str | Path
         for h in sizes_m:
             path = Path(tmp) / f"solid_{h:.4f}.msh"
             t0 = time.perf_counter()
-            n_nodes = uniform_solid_mesh(params, path, h, curved=True)
+            info = wheel.build_solid(params, path, h=h, similar=True)
             t_mesh = time.perf_counter() - t0
-            s3 = load_solid(path)
-            c = run_case(s3, steel, fmax_hz, "free", solver, m_max=8, n_theta=24)
-            row = {"h_m": h, "n_dof": c["n_dof"], "n_nodes": n_nodes, "mesh_s": t_mesh,
-                   "timings_s": c["timings"]}
-            for (m, n, fam) in CONV_MODES:
-                sel = (c["m_nd"] == m) & (c["n_nc"] == n) & (c["family"] == fam)
-                row[f"f_hz_{m}_{n}"] = float(c["f_hz"][sel].min()) if sel.any() else None
+            row = {"h_m": h, "n_nodes": info["n_nodes"], "mesh_s": t_mesh,
+                   "n_straightened": info["n_straightened"]}
+            # P2 on the curved mesh (production) and P1 on its straight vertices
+            for tag, order in (("", 2), ("p1_", 1)):
+                s3 = load_solid(path, curved=order == 2)
+                c = run_case(s3, steel, fmax_hz * (1.5 if order == 1 else 1.0), "free", solver,
+                             m_max=8, n_theta=24, order=order)
+                row[f"{tag}n_dof"] = c["n_dof"]
+                row[f"{tag}timings_s"] = c["timings"]
+                for (m, n, fam) in CONV_MODES:
+                    sel = (c["m_nd"] == m) & (c["n_nc"] == n) & (c["family"] == fam)
+                    row[f"{tag}f_hz_{m}_{n}"] = float(c["f_hz"][sel].min()) if sel.any() else None
+                print(f"[modal3d converge] P{order}, h = {h:.4f} m, {c['n_dof']} DOF: " + ", ".join(
+                    f"{k[len(tag) + 5:]} {v:.2f}" for k, v in row.items()
+                    if k.startswith(f"{tag}f_hz") and v), flush=True)
+                del c, s3
             rows.append(row)
-            del c, s3
     ax = axisym_reference(section_path, steel, fmax_hz) if section_path else None
-    out: dict = {"geometry": str(geometry), "meshes": rows, "modes": {}}
-    n = np.array([r["n_dof"] for r in rows], float)
-    hh = n ** (-1.0 / 3.0)
-    for (m, nn, fam) in CONV_MODES:
-        key = f"f_hz_{m}_{nn}"
+    out: dict = {"geometry": str(geometry), "meshes": rows, "modes": {},
+                 "family": "production builder, every size scaled by h / mesh.solid_size_m",
+                 "production_h_m": params["mesh.solid_size_m"]}
+    hh = np.array([r["h_m"] for r in rows], float)
+
+    def study(key):
         f = np.array([np.nan if r[key] is None else r[key] for r in rows])
         ok = np.isfinite(f)
         rec: dict = {"f_hz": f.tolist()}
@@ -839,13 +898,19 @@ def convergence(geometry: str | Path, sizes_m: list[float], out_json: str | Path
                         "from_above": bool(np.all(f[ok] >= finf))})
             if np.isfinite(p):
                 C = (f[ok][-1] - finf) / hh[ok][-1] ** p
-                h01 = (1e-3 * finf / abs(C)) ** (1.0 / p)
-                rec["n_dof_for_0p1_percent"] = float(h01 ** -3.0)
+                rec["h_for_0p1_percent_m"] = float((1e-3 * finf / abs(C)) ** (1.0 / p))
+        return rec, f, ok
+
+    for (m, nn, fam) in CONV_MODES:
+        key = f"f_hz_{m}_{nn}"
+        rec, f, ok = study(key)
+        rec["p1"] = study("p1_" + key)[0]
         if ax is not None:
             sel = (ax["m_nd"] == m) & (ax["n_nc"] == nn) & (ax["family"] == fam)
             if sel.any():
                 fa = float(ax["f_hz"][sel].min())
                 rec["f_axisym_hz"] = fa
+                rec["finest_vs_axisym_rel"] = (f[-1] - fa) / fa if ok[-1] else None
                 if "f_richardson_hz" in rec and np.isfinite(rec["f_richardson_hz"]):
                     rec["richardson_vs_axisym_rel"] = (rec["f_richardson_hz"] - fa) / fa
         out["modes"][key] = rec

@@ -299,3 +299,31 @@ def test_make_rules_depend_on_the_geometry():
         assert f"results/mesh/{name}.msh" in rules["results/mesh/summary.json"]
     assert "geometry/wheel.toml" in rules["results/figures/fig00_wheel_section.png"]
 
+
+
+def test_coarse_axle_keeps_the_wheel_meshes_and_saves_elements(params, tmp_path):
+    """``mesh.size_axle_m`` coarsens only the axle: the two wheels' triangles are the
+    same (gmsh Restrict keeps their size fields), the axle has fewer."""
+    import meshio
+
+    def cells(path):
+        m = meshio.read(path)
+        out = {}
+        for name, per_block in m.cell_sets_dict.items():
+            if name in ("wheel_1", "wheel_2", "axle"):
+                tri = [m.points[m.cells_dict[t][i]] for t, i in per_block.items()
+                       if t.startswith("triangle")]
+                out[name] = np.concatenate(tri)
+        return out
+
+    fine = dict(params, **{"mesh.size_axle_m": None})
+    coarse = dict(params, **{"mesh.size_axle_m": 4 * params["mesh.size_m"]})
+    a, b = tmp_path / "a.msh", tmp_path / "b.msh"
+    W.build_section(fine, a, h=H2D, wheelset=True)
+    W.build_section(coarse, b, h=H2D, wheelset=True)
+    ca, cb = cells(a), cells(b)
+    for name in ("wheel_1", "wheel_2"):
+        key = lambda x: np.lexsort(np.round(x.reshape(len(x), -1), 9).T)  # noqa: E731
+        assert ca[name].shape == cb[name].shape
+        np.testing.assert_allclose(ca[name][key(ca[name])], cb[name][key(cb[name])], atol=1e-12)
+    assert len(cb["axle"]) < 0.8 * len(ca["axle"])

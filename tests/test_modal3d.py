@@ -250,3 +250,23 @@ def test_vtu_round_trip_and_npz_contract(tmp_path, cyl):
     assert np.allclose(u, phi[:, 7].reshape(-1, 3), rtol=1e-6, atol=1e-6 * np.abs(phi[:, 7]).max())
     # the point set is the P2 node set (vertices + mid-edge nodes): volume of the mesh
     assert back.points.shape[0] == phi.shape[0] // 3
+
+
+def test_p1_modes_lift_exactly_to_p2_and_sit_above_them(cyl, steel):
+    """p-refinement on one straight mesh: a P1 field is exactly a P2 field, so the
+    lifted P1 modes keep φᵀMφ = 1 and φᵀKφ = λ_P1 in the P2 matrices (to round-off);
+    and P1 ⊂ P2 makes every P1 frequency an upper bound of the P2 one (min-max)."""
+    s1 = m3.load_solid(cyl["s3"].path, curved=False)
+    c1 = m3.run_case(s1, steel, 6000.0, "free", m_max=4, n_theta=12, order=1,
+                     keep_matrices=True)
+    _, K2, M2, _ = m3.assemble(s1.mesh, steel)
+    phi = c1["phi"]
+    np.testing.assert_allclose(np.einsum("ij,ij->j", phi, M2 @ phi), 1.0, atol=1e-9)
+    np.testing.assert_allclose(np.einsum("ij,ij->j", phi, K2 @ phi), c1["lam"],
+                               rtol=1e-9, atol=1e-6 * c1["lam"].max())
+    f2, *_ = m3.solve_modes(K2, M2, 6000.0)
+    n = np.count_nonzero(c1["f_hz"] > 1.0)
+    assert n >= 4
+    assert np.all(np.sort(c1["f_hz"])[6:6 + n] > f2[6:6 + n] * (1 + 1e-6))
+    with pytest.raises(ParameterError, match="P1"):
+        m3.run_case(cyl["s3"], steel, 3000.0, "free", order=1)
