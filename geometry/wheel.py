@@ -654,6 +654,26 @@ def _add_section_surfaces(gmsh, p, wheelset, to_xyz):
     return surfaces, curves, contact
 
 
+def _threshold(f, ents: str, tags: list[int], size_min: float, size_max: float,
+               d_min: float, d_max: float, points: list[int] | None = None) -> int:
+    """Add a gmsh Threshold on the distance from ``tags`` (and ``points``); return its tag.
+
+    Size ``size_min`` within ``d_min`` of the entities, ``size_max`` beyond
+    ``d_max``, linear in between (gmsh reference manual, mesh size fields).
+    """
+    d = f.add("Distance")
+    f.setNumbers(d, ents, tags)
+    if points:
+        f.setNumbers(d, "PointsList", points)
+    f.setNumber(d, "Sampling", 100)
+    t = f.add("Threshold")
+    f.setNumber(t, "InField", d)
+    for key, val in (("SizeMin", size_min), ("SizeMax", size_max),
+                     ("DistMin", d_min), ("DistMax", d_max)):
+        f.setNumber(t, key, val)
+    return t
+
+
 def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
                    tread: list[int] | None = None, web: list[int] | None = None,
                    contact: int | None = None, curvature_n: int | None = None,
@@ -690,36 +710,16 @@ def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
     ents = "CurvesList" if dim == 2 else "SurfacesList"
     fields = []
     if tread:
-        d1 = f.add("Distance")
-        f.setNumbers(d1, ents, tread)
-        if contact is not None:
-            f.setNumbers(d1, "PointsList", [contact])
-        f.setNumber(d1, "Sampling", 100)
-        t1 = f.add("Threshold")
-        f.setNumber(t1, "InField", d1)
-        f.setNumber(t1, "SizeMin", h_t)
-        f.setNumber(t1, "SizeMax", h)
-        f.setNumber(t1, "DistMin", 1.5 * h_t)
-        f.setNumber(t1, "DistMax", 1.5 * h_t + 2 * h)
-        fields.append(t1)
+        pts = [contact] if contact is not None else None
+        fields.append(_threshold(f, ents, tread, h_t, h, 1.5 * h_t, 1.5 * h_t + 2 * h, pts))
     if web:
         t_max = max(p["web.thickness_rim_m"], p["web.thickness_hub_m"])
-        d2 = f.add("Distance")
-        f.setNumbers(d2, ents, web)
-        f.setNumber(d2, "Sampling", 100)
-        t2 = f.add("Threshold")
-        f.setNumber(t2, "InField", d2)
-        f.setNumber(t2, "SizeMin", h_w)
-        f.setNumber(t2, "SizeMax", h)
         # 2D: the calibrated section mesh (refined zone reaching one web thickness
         # beyond the web faces). 3D: every web point lies within t/2 of a web face,
         # so the fine zone stops there and grades to the bulk size over 2h; the
         # thin web then gets h_w without paying for it in the rim and hub.
-        d_in = t_max if dim == 2 else 0.5 * t_max
-        d_out = d_in + (3 * h if dim == 2 else float(p.get("mesh.solid_web_grading", 2.0)) * h)
-        f.setNumber(t2, "DistMin", d_in)
-        f.setNumber(t2, "DistMax", d_out)
-        fields.append(t2)
+        d_in, d_grade = (t_max, 3 * h) if dim == 2 else (0.5 * t_max, 2 * h)
+        fields.append(_threshold(f, ents, web, h_w, h, d_in, d_in + d_grade))
     h_max = h
     if axle is not None and p.get("mesh.size_axle_m") is not None:
         h_a = p["mesh.size_axle_m"] * scale
@@ -728,24 +728,15 @@ def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
         f.setNumber(cw, "VIn", h)
         fw = f.add("Min")
         f.setNumbers(fw, "FieldsList", [cw] + fields)
-        rw = f.add("Restrict")
-        f.setNumber(rw, "InField", fw)
-        f.setNumbers(rw, "SurfacesList", axle[0])
         # graded from the wheel size at the wheel seats (the press fit carries the
         # wheel-axle coupling) to h_a along the axle body
-        da = f.add("Distance")
-        f.setNumbers(da, "CurvesList", axle[2])
-        f.setNumber(da, "Sampling", 100)
-        ca = f.add("Threshold")
-        f.setNumber(ca, "InField", da)
-        f.setNumber(ca, "SizeMin", h)
-        f.setNumber(ca, "SizeMax", h_a)
-        f.setNumber(ca, "DistMin", 2 * h)
-        f.setNumber(ca, "DistMax", 2 * h + 3 * h_a)
-        ra = f.add("Restrict")
-        f.setNumber(ra, "InField", ca)
-        f.setNumbers(ra, "SurfacesList", axle[1])
-        fields = [rw, ra]
+        ca = _threshold(f, "CurvesList", axle[2], h, h_a, 2 * h, 2 * h + 3 * h_a)
+        fields = []
+        for field, surfs in ((fw, axle[0]), (ca, axle[1])):
+            r = f.add("Restrict")
+            f.setNumber(r, "InField", field)
+            f.setNumbers(r, "SurfacesList", surfs)
+            fields.append(r)
     if fields:
         fm = f.add("Min")
         f.setNumbers(fm, "FieldsList", fields)
