@@ -25,9 +25,9 @@ $(MODAL3D_OUT) &: $(R)/mesh/wheel_solid.msh $(R)/mesh/wheel_section.msh $(MODAL3
 modal3d: $(MODAL3D_OUT) ## 3D free/clamped wheel modes to 6 kHz, ParaView file, 3D-vs-axisymmetric table
 .PHONY: modal3d
 
-# h-refinement of (0,0), (2,0), (3,0), (4,0), (0,1), (1,1) of the free 3D wheel: the
+# h- and p-refinement (P2, P1) of (2,0), (3,0), (4,0), (0,1), (1,1) of the free 3D wheel: the
 # production builder with every size scaled (h = 1.6, 1.26, 1 x solid_size_m; the finest is
-# the production mesh, ~600k DOF, ~9 GB). Meshes are built in a temp dir.
+# the production mesh, 616k DOF; 6 min and 8.6 GB measured). Meshes are built in a temp dir.
 CONV3D_SIZES ?= 0.056 0.0441 0.035
 $(R)/modal/convergence_3d.json: $(MODAL3D_GEOM) $(R)/mesh/wheel_section.msh $(MODAL3D_DEPS) | $(ENV) ## modal3d: 3D h-convergence study
 	nice $(PY) -m pipeline.modal3d converge --geometry geometry/wheel.toml \

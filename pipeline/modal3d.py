@@ -812,9 +812,12 @@ def main(mesh_path: str | Path, section_path: str | Path | None, out_npz: str | 
 # h-convergence of the 3D model (issue 2, item 7)
 # ---------------------------------------------------------------------------
 
-#: The modes of the study: the issue's four, and the two lowest web-bending modes
-#: (n = 1), whose error limits the 3D-axisymmetric agreement.
-CONV_MODES = ((0, 0, "axial"), (2, 0, "axial"), (3, 0, "axial"), (4, 0, "axial"),
+#: The modes of the study: the issue's (2,0), (3,0), (4,0), and the two lowest
+#: web-bending modes (n = 1), whose error limits the 3D-axisymmetric agreement.
+#: The issue's (0,0) is a wheelset mode (221 Hz, the wheels' umbrella mode against
+#: the axle); on the free wheel modelled here m = 0, n = 0 axial is the rigid
+#: translation, so it has no elastic counterpart to converge.
+CONV_MODES = ((2, 0, "axial"), (3, 0, "axial"), (4, 0, "axial"),
               (0, 1, "axial"), (1, 1, "axial"))
 
 
