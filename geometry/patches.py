@@ -222,7 +222,8 @@ def mesh_sizes(ms: Mapping[str, float], h_scale: float) -> dict[str, float]:
     }
 
 
-def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=()) -> None:
+def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=(),
+                angle: float = 2 * math.pi, r_max: float = 0.5) -> None:
     """Size fields of the patched wheel (straight P1-geometry tetrahedra carrying P2 fields).
 
     ``sz`` from :func:`mesh_sizes`: the bulk size everywhere, graded (linear
@@ -233,6 +234,11 @@ def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=()) -> No
     the patches. geometry/wheel.py's own sizing is not used: its curved-P2
     safeguards (curvature sizing, flange cap) are not needed for straight
     elements and would make the mesh independent of the scale.
+
+    The distance fields sample their surfaces at a spacing of at most a
+    quarter of the target size (``angle`` · ``r_max`` is the longest extent,
+    the revolved arc): a fixed sample count would make the refined zones of
+    the full ring coarser than those of a 2π/N sector, i.e. not one family.
     """
     import gmsh
 
@@ -250,7 +256,7 @@ def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=()) -> No
             continue
         d = f.add("Distance")
         f.setNumbers(d, "SurfacesList", faces)
-        f.setNumber(d, "Sampling", 60)
+        f.setNumber(d, "Sampling", math.ceil(max(angle * r_max, 0.3) / (0.25 * size)))
         t = f.add("Threshold")
         f.setNumber(t, "InField", d)
         f.setNumber(t, "SizeMin", size)
@@ -291,8 +297,14 @@ def build(
     mesh_params: Mapping[str, float],
     h_scale: float = 1.0,
     verbose: bool = False,
+    sector: bool = False,
 ) -> dict[str, Any]:
     """Build and mesh (linear tetrahedra) the wheel with its patches; return the mesh data.
+
+    ``sector``: mesh only the cyclic sector θ_0 ± π/N around patch pair 00
+    (N = count_per_side) with a periodic mesh on its two cut planes (the face
+    at θ_0 + π/N is the copy of the one at θ_0 − π/N rotated by 2π/N about X2);
+    ``cut_faces`` then gives the node indices on the two planes.
 
     ``mesh_params``: validated params/piezo_mesh.toml (sizes at h = 1); every
     size is multiplied by ``h_scale`` (:func:`mesh_sizes`). Returns a dict with
@@ -303,12 +315,27 @@ def build(
     from geometry import wheel
 
     patches = layout(pz, wheel.flat_faces(wheel_params))
+    n_side = int(pz["patches.count_per_side"])
+    if sector:
+        patches = [p for p in patches if p.index == 0]
     with wheel.gmsh_session(verbose, "wheel_patches") as gmsh:
         w = wheel.add_wheel_solid(wheel_params)
         occ = gmsh.model.occ
+        wvol = w["volume"]
+        if sector:
+            alpha = 2 * math.pi / n_side
+            th0 = patches[0].theta_c - alpha / 2
+            c, s_ = math.cos(th0), math.sin(th0)
+            corners = ((0.01, -1.0), (2.0, -1.0), (2.0, 1.0), (0.01, 1.0))
+            pts = [occ.addPoint(r * s_, y, r * c) for r, y in corners]
+            lines = [occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]
+            rect = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+            wedge = [t for d, t in occ.revolve([(2, rect)], 0, 0, 0, 0, 1, 0, alpha) if d == 3]
+            cut, _ = occ.intersect([(3, wvol)], [(3, wedge[0])])
+            wvol = [t for d, t in cut if d == 3][0]
         vols = add_patches(patches)
         occ.synchronize()
-        out, out_map = occ.fragment([(3, w["volume"])], [(3, v) for v in vols.values()])
+        out, out_map = occ.fragment([(3, wvol)], [(3, v) for v in vols.values()])
         occ.synchronize()
         wheel_vol = [t for d, t in out_map[0] if d == 3]
         new_vols = {}
@@ -333,7 +360,22 @@ def build(
         sizes = mesh_sizes(mesh_params, h_scale)
         bond_edges = sorted({abs(c) for name, sf in electrodes.items() if name.endswith("ground")
                              for _, c in gmsh.model.getBoundary([(2, sf)], oriented=False)})
-        _mesh_sizes(sizes, named, list(new_vols.values()), bond_edges)
+        r_max = float(np.max([p.r_out for p in patches] + [wheel.contact_point(wheel_params)[0]]))
+        _mesh_sizes(sizes, named, list(new_vols.values()), bond_edges,
+                    2 * math.pi / n_side if sector else 2 * math.pi, r_max + 0.05)
+        cut_tags = {}
+        if sector:
+            for _, sf in wheel_bnd:
+                cm = gmsh.model.occ.getCenterOfMass(2, abs(sf))
+                th = math.atan2(cm[0], cm[2])
+                for which, tt in (("master", th0), ("slave", th0 + alpha)):
+                    if abs(math.remainder(th - tt, 2 * math.pi)) < 1e-6:
+                        cut_tags.setdefault(which, []).append(abs(sf))
+            if len(cut_tags.get("master", [])) != 1 or len(cut_tags.get("slave", [])) != 1:
+                raise RuntimeError(f"sector: cut planes not found ({cut_tags})")
+            ca, sa = math.cos(alpha), math.sin(alpha)
+            rot = [ca, 0, sa, 0, 0, 1, 0, 0, -sa, 0, ca, 0, 0, 0, 0, 1]
+            gmsh.model.mesh.setPeriodic(2, cut_tags["slave"], cut_tags["master"], rot)
         gmsh.model.mesh.generate(3)
         tags, coords, _ = gmsh.model.mesh.getNodes()
         index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
@@ -346,6 +388,10 @@ def build(
             tets.append(conn)
             volumes[name] = np.arange(start, start + len(conn))
             start += len(conn)
+        cut_nodes = {}
+        for which, tt in cut_tags.items():
+            nt, _, _ = gmsh.model.mesh.getNodes(2, tt[0], includeBoundary=True)
+            cut_nodes[which] = index[nt.astype(np.int64)]
         surfaces = {}
         for name, s in electrodes.items():
             _, en = gmsh.model.mesh.getElementsByType(2, s)
@@ -363,4 +409,50 @@ def build(
         "contact": np.array([0.0, yc, rc]),
         "patches": patches,
         "sizes": sizes,
+        "cut_faces": {k: remap[v] for k, v in cut_nodes.items()},
+        "sector_angle": 2 * math.pi / n_side if sector else 2 * math.pi,
     }
+
+
+def replicate_sector(geo: Mapping[str, Any], n: int) -> dict[str, Any]:
+    """Return the full-ring mesh made of ``n`` rotated copies of the sector mesh ``geo``.
+
+    Copy j is the sector rotated by 2πj/n about X2, its patches renamed
+    ``patch_jj_<side>``; the nodes of the shared cut planes are merged (the
+    sector mesh is periodic). Used to check the cyclic-symmetry reduction
+    against the full model on the very same mesh.
+    """
+    from scipy.spatial import cKDTree
+
+    alpha = geo["sector_angle"]
+    p0, t0 = geo["p"], geo["t"]
+    n0 = p0.shape[1]
+    ps, ts = [], []
+    for j in range(n):
+        c, s = math.cos(j * alpha), math.sin(j * alpha)
+        R = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        ps.append(R @ p0)
+        ts.append(t0 + j * n0)
+    P = np.hstack(ps)
+    scale = float(np.ptp(p0, axis=1).max())
+    pairs = cKDTree(P.T).query_pairs(1e-9 * scale, output_type="ndarray")
+    rep = np.arange(P.shape[1])
+    for a, b in sorted(map(tuple, np.sort(pairs, axis=1))):  # map every duplicate onto its first
+        rep[b] = rep[a]
+    used, new = np.unique(rep, return_inverse=True)
+    T = new[np.hstack(ts)]
+    ne = t0.shape[1]
+    volumes = {"wheel": np.concatenate([geo["volumes"]["wheel"] + j * ne for j in range(n)])}
+    surfaces, patches = {}, []
+    for j in range(n):
+        for pt in geo["patches"]:
+            q = Patch(j, pt.side, pt.theta_c + j * alpha, pt.dtheta, pt.r_in, pt.r_out,
+                      pt.y_bond, pt.y_free)
+            patches.append(q)
+            volumes[q.name] = geo["volumes"][pt.name] + j * ne
+            for which in ("hot", "ground"):
+                tri = geo["surfaces"][f"electrode_{pt.index:02d}_{pt.side}_{which}"]
+                surfaces[f"electrode_{j:02d}_{pt.side}_{which}"] = new[tri + j * n0]
+    return {"p": P[:, used], "t": T, "volumes": volumes, "surfaces": surfaces,
+            "contact": geo["contact"], "patches": patches, "sizes": geo["sizes"],
+            "cut_faces": {}, "sector_angle": 2 * math.pi}

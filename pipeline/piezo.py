@@ -109,19 +109,32 @@ def build_model(
     mesh_params: dict,
     h_scale: float,
     d31_source: str | None = None,
+    sector: bool = False,
 ):
-    """Mesh the wheel with patches and assemble the coupled FE; return (geo, mesh, assembled).
+    """Mesh the wheel with patches and assemble the coupled FE; return (geo, mesh, assembled, mat).
 
     ``mesh_params``: params/piezo_mesh.toml (geometry.patches.load_mesh), sizes at h = 1.
+    ``sector``: the cyclic sector of patch pair 00 only (one circuit), for
+    :func:`pipeline.piezo_fe.cyclic_harmonic`.
+    """
+    from geometry import patches as gp
+
+    geo = gp.build(wheel_params, pz, mesh_params, h_scale=h_scale, sector=sector)
+    mesh, a, mat = assemble_geo(geo, pz, d31_source)
+    return geo, mesh, a, mat
+
+
+def assemble_geo(geo: dict, pz: dict, d31_source: str | None = None):
+    """Assemble the coupled FE on the mesh ``geo`` (geometry.patches.build); return (mesh, a, mat).
+
+    Patch kk is wired to circuit kk (front +1, back ``circuits.back_polarity``);
+    the number of circuits is the number of distinct patch indices.
     """
     import logging
 
     from skfem import MeshTet
 
-    from geometry import patches as gp
-
     logging.getLogger("skfem").setLevel(logging.ERROR)
-    geo = gp.build(wheel_params, pz, mesh_params, h_scale=h_scale)
     mesh = MeshTet(geo["p"], geo["t"])
     steel = solid("wheel_steel")
     mat = pm.from_params(pz, d31_source)
@@ -131,6 +144,7 @@ def build_model(
         side: pm.rotated_tensors(mat, [0.0, 1.0 if side == "front" else -1.0, 0.0])
         for side in ("front", "back")
     }
+    circuit = {k: c for c, k in enumerate(sorted({p.index for p in geo["patches"]}))}
     regions = []
     for p in geo["patches"]:
         C, e, eps = tens[p.side]
@@ -146,14 +160,13 @@ def build_model(
                 mat.rho,
                 hot,
                 gnd,
-                circuit=p.index,
+                circuit=circuit[p.index],
                 sign=1.0 if p.side == "front" else float(pol),
                 material_key=p.side,
             )
         )
-    n_c = int(pz["patches.count_per_side"])
-    a = pf.assemble(mesh, parts, regions, n_c)
-    return geo, mesh, a, mat
+    a = pf.assemble(mesh, parts, regions, len(circuit))
+    return mesh, a, mat
 
 
 def contact_dofs(a: pf.Assembled, mesh, x_contact: np.ndarray) -> np.ndarray:

@@ -69,10 +69,42 @@ def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
     return out
 
 
-SCALES = (2.83, 2.38, 2.0, 1.68)  # ratio 2^(1/4): the finest fits the 6 GB memory limit
+SCALES = (2.83, 2.0, 1.41, 1.0)  # ratio √2 (cyclic sector: the finest needs < 6 GB)
 
 
-def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None) -> dict:
+def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> dict:
+    """Return K² and f_E of (2,0), (3,0) at member ``h_scale`` from the cyclic sector (exact).
+
+    The sector of patch pair 00 (geometry.patches.build(sector=True)) reduced
+    to cyclic harmonic m (pipeline.piezo_fe.cyclic_harmonic) has the (m,0)
+    twins of the whole wheel as its lowest eigenvalue pair (checked against
+    the full ring made of the 15 copies of the same sector mesh in
+    tests/test_piezo_cyclic.py: identical K² to solver precision).
+    """
+    from . import piezo
+
+    t0 = time.perf_counter()
+    geo, _, a, _ = piezo.build_model(wp, pz, ms, h_scale, sector=True)
+    n = int(pz["patches.count_per_side"])
+    sigma = -(TWO_PI * 20.0) ** 2
+    out = {"h_scale": h_scale, "n_dof_u": int(a.n_u) * n, "n_dof_phi": int(a.Kpp.shape[0]) * n,
+           "n_dof_u_sector": int(a.n_u), "model": "cyclic sector"}
+    out.update({f"size_{k}_m": v for k, v in geo["sizes"].items() if k != "rim_zone"})
+    for m, nn in piezo.TARGETS:
+        ac = pf.cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
+                                geo["sector_angle"], m)
+        sol = pf.modes_short_open(ac, k, sigma)
+        f_s = np.sqrt(sol["short"][0][:2]) / TWO_PI
+        f_o = np.sqrt(sol["open"][0][:2]) / TWO_PI
+        out[f"K2_{m}_{nn}"] = float(np.mean([shunt.K2_from_frequencies(o, s_)
+                                             for o, s_ in zip(f_o, f_s, strict=True)]))
+        out[f"f_short_hz_{m}_{nn}"] = float(np.mean(f_s))
+        out[f"twin_split_rel_{m}_{nn}"] = float(np.ptp(f_s) / np.mean(f_s))
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True) -> dict:
     """Run the refinement study and write ``output`` (JSON)."""
     from geometry import patches as gp
     from geometry import wheel
@@ -85,14 +117,15 @@ def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None) -> dict:
     ms = gp.load_mesh(mesh_toml)
     rows = []
     for h in sorted(scales, reverse=True):
-        rows.append(k2_at(wp, pz, ms, h))
+        rows.append(k2_cyclic_at(wp, pz, ms, h) if cyclic else k2_at(wp, pz, ms, h))
         rows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
         print(f"[piezo convergence] h = {h}: " + ", ".join(
             f"{k} = {v:.5g}" for k, v in rows[-1].items() if k.startswith(("K2", "n_dof"))),
             flush=True)
     res = summarise(rows)
     write_json(output, res,
-               provenance([wheel_toml, piezo_toml, mesh_toml], {"scales": list(scales)}))
+               provenance([wheel_toml, piezo_toml, mesh_toml],
+                                     {"scales": list(scales), "cyclic": cyclic}))
     return res
 
 
@@ -137,8 +170,10 @@ def cli(argv: list[str] | None = None) -> dict:
     ap.add_argument("-o", "--output", required=True)
     ap.add_argument("--scales", type=float, nargs="+", default=list(SCALES))
     ap.add_argument("--mesh", default=None, help="params/piezo_mesh.toml (sizes at h = 1)")
+    ap.add_argument("--full", action="store_true",
+                    help="solve the full ring instead of the cyclic sector (slow)")
     a = ap.parse_args(argv)
-    return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh)
+    return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh, cyclic=not a.full)
 
 
 if __name__ == "__main__":

@@ -464,3 +464,117 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
         x = np.linalg.solve(A, rhs)
         out[n] = phi_out @ x[:k] + rho @ x[k:] + h_res
     return out
+
+
+def cyclic_harmonic(a: Assembled, master_nodes: np.ndarray, slave_nodes: np.ndarray,
+                    alpha: float, k: int, axis: int = 1) -> Assembled:
+    """Return the real form of the cyclic-symmetry reduction of sector model ``a`` for harmonic k.
+
+    A structure of N identical sectors (angle α = 2π/N about the X2 axis) has
+    modes u(R X) = e^{ikα} R u(X), k = 0..N−1 (Thomas, "Dynamics of rotationally
+    periodic structures", Int. J. Numer. Meth. Eng. 14, 1979): on one sector
+    with the displacement dofs of the cut plane at θ_0 + α written as
+    u_s = e^{ikα} R u_m of their rotated copies on the plane at θ_0 (u = T x),
+    the Hermitian matrices T^H K T, T^H M T, T^H K_uφ (φ lies inside the
+    sector) give exactly the modes of harmonic k of the whole structure; a
+    circuit of the sector stands for the N circuits with voltages
+    V_j = V e^{ikαj}, so "all circuits short (open)" is V = 0 (Q = 0) of the
+    sector. A Hermitian H = A + iB is solved in the real symmetric form
+    [[A, −B], [B, A]] on (Re x, Im x): every eigenvalue appears twice (the cos
+    and sin twins of the full structure), the circuit becomes two (Re V, Im V).
+    Returns an :class:`Assembled` usable by :func:`modes` and :func:`modes_short_open`.
+    """
+    from scipy.spatial import cKDTree
+
+    ub = a.ubasis
+    N = ub.N
+    comp = np.empty(N, dtype=np.int64)
+    for arr in (ub.nodal_dofs, ub.edge_dofs, ub.facet_dofs, ub.interior_dofs):
+        arr = np.asarray(arr)
+        if arr.size:
+            for c in range(arr.shape[0]):
+                comp[arr[c]] = c
+    loc = ub.doflocs
+    pts = ub.mesh.p
+    lo = np.unique(master_nodes)
+    hi = np.unique(slave_nodes)
+    scale = float(np.ptp(pts, axis=1).max())
+
+    # dofs on a cut plane (at a node or an edge midpoint of the plane): distance to the
+    # plane fitted through the plane's nodes
+    def on_plane(nodes):
+        X = pts[:, nodes]
+        c0 = X.mean(axis=1)
+        _, _, vt = np.linalg.svd((X - c0[:, None]).T, full_matrices=False)
+        nrm = vt[-1]
+        return np.abs(nrm @ (loc - c0[:, None])) < 1e-9 * scale
+
+    on_m, on_s = on_plane(lo), on_plane(hi)
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    R = np.array([[ca, 0.0, sa], [0.0, 1.0, 0.0], [-sa, 0.0, ca]])
+    if axis != 1:
+        raise ValueError("cyclic axis must be X2")
+    ms_ = np.flatnonzero(on_m)
+    ss_ = np.flatnonzero(on_s)
+
+    # unique master / slave locations with the dof of each component
+    def by_loc(dofs):
+        keys, inv = np.unique(np.round(loc[:, dofs].T / (1e-9 * scale)).astype(np.int64),
+                              axis=0, return_inverse=True)
+        table = -np.ones((len(keys), 3), dtype=np.int64)
+        table[inv.ravel(), comp[dofs]] = dofs
+        pos = np.zeros((len(keys), 3))
+        pos[inv.ravel()] = loc[:, dofs].T
+        return table, pos
+
+    tm, pm_ = by_loc(ms_)
+    tsl, ps_ = by_loc(ss_)
+    if np.any(tm < 0) or np.any(tsl < 0) or len(tm) != len(tsl):
+        raise ValueError("cyclic: cut planes do not carry matching dof sets")
+    d, j = cKDTree((R @ pm_.T).T).query(ps_)
+    if d.max() > 1e-7 * scale:
+        raise ValueError(f"cyclic: cut-plane meshes are not periodic (mismatch {d.max():.2e} m)")
+    slave = tsl.ravel()
+    keep = np.ones(N, dtype=bool)
+    keep[slave] = False
+    indep = np.flatnonzero(keep)
+    col = -np.ones(N, dtype=np.int64)
+    col[indep] = np.arange(len(indep))
+    ph = np.exp(1j * k * alpha)
+    rows = [indep]
+    cols = [col[indep]]
+    vals = [np.ones(len(indep), dtype=complex)]
+    for c in range(3):
+        for dd in range(3):
+            if R[c, dd] == 0.0:
+                continue
+            rows.append(tsl[:, c])
+            cols.append(col[tm[j, dd]])
+            vals.append(np.full(len(tsl), ph * R[c, dd]))
+    T = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(N, len(indep)))
+    if np.any(np.asarray(abs(a.Kup[slave]).sum(axis=1)).ravel() != 0):
+        raise ValueError("cyclic: piezo regions touch the cut planes")
+    TH = T.conj().T.tocsr()
+    Kc = (TH @ a.K @ T).tocsr()
+    Mc = (TH @ a.M @ T).tocsr()
+    Cc = (TH @ a.Kup).tocsr()
+
+    def real_h(H):  # Hermitian -> real symmetric [[A, -B], [B, A]]
+        A, B = H.real, H.imag
+        return sp.bmat([[A, -B], [B, A]], format="csr")
+
+    n_p = a.Kpp.shape[0]
+    # (A + iB)(x + iy) = (Ax − By) + i(Bx + Ay); the same real form for the coupling block
+    Kup_r = sp.bmat([[Cc.real, -Cc.imag], [Cc.imag, Cc.real]], format="csr")
+    Kpp_r = sp.block_diag([a.Kpp, a.Kpp], format="csr")
+    P = a.P
+    if P.shape[1] != 1:
+        raise ValueError("cyclic: the sector must carry exactly one circuit")
+    return Assembled(
+        K=real_h(Kc), M=real_h(Mc), Kup=Kup_r, Kpp=Kpp_r,
+        g=np.concatenate([a.g, a.g + n_p]), h=np.concatenate([a.h, a.h + n_p]),
+        i=np.concatenate([a.i, a.i + n_p]), P=sp.block_diag([P, P], format="csr"),
+        h_region=np.concatenate([a.h_region, a.h_region]), n_circuits=2,
+        ubasis=ub, n_regions=a.n_regions,
+    )
