@@ -80,7 +80,7 @@ coupling term μ2(γ2) k_h φ2 φ3 (the sign of the lateral force change with th
 penetration), so flipping it is the same as flipping x_c.
 
 **Creep relaxation** (opt-in, ``--relaxation-length-a``; default off = the
-paper's instantaneous law of eq 6-9, run by the unchanged kernel ``_loop``). In
+paper's instantaneous law of eq 6-9, the same arithmetic as before the option). In
 rolling contact the creep force does not follow the creepage instantly: after a
 change of creepage the traction builds up over a rolled distance of the order of
 the contact length (Kalker's transient rolling theory; Knothe & Gross-Thebing,
@@ -106,7 +106,7 @@ piecewise linear over a step (first-order hold, as the modal states), λ = −1/
     u2_{k+1} = e^{−h/τ} u2_k + [(Γ0 − Γ1) g2_k + Γ1 g2_{k+1}] / τ,
 
 and g2_{k+1} = g2(y(u_{k+1})) makes it the first row of the implicit 2 × 2 Newton
-system (``_loop_relaxed``; the second row is unchanged). τ → 0 gives
+system (``_loop``; the second row is unchanged). τ → 0 gives
 u2_{k+1} = g2_{k+1} + O(τ/h) (test: error ∝ τ). The relaxed force starts at its
 steady value (u2 = 0). Linearisation (:func:`stability` with ``tau_s``,
 :func:`relaxed_matrix`): state [x, u2], τ u̇2 = −u2 + J[0]·(Δv2, Δy3); for the
@@ -774,12 +774,37 @@ def _store_sample(s, z, Cz, Zs, Ys, Us, u2, u3, vmax):
 
 
 @numba.njit(cache=True)
-def _loop(E, W0, W1, Cz, D, z, u0, nsteps, every, nwz, cp, law, vmax):
+def _trial_forces(yp0, yp1, D, w2, w3, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20):
+    """Contact outputs y = yp + D w at the trial forces w = (u2, u3), and g(y) (see _forces)."""
+    y0 = yp0 + D[0, 0] * w2 + D[0, 1] * w3
+    y1 = yp1 + D[1, 0] * w2 + D[1, 1] * w3
+    return _forces(y0, y1, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20)
+
+
+#: ``rl`` of the paper's instantaneous law (eq 6-9): the τ → 0 limit of the relaxed
+#: step, e^{−h/τ} → 0, (Γ0 − Γ1)/τ → 0, Γ1/τ → 1, i.e. u2 = g2(y(u)).
+INSTANTANEOUS = np.array([0.0, 0.0, 1.0])
+
+
+@numba.njit(cache=True)
+def _loop(E, W0, W1, Cz, D, z, u0, g2_0, rl, nsteps, every, nwz, cp, law, vmax):
+    """Step the transient: exact modal update, then Newton on the 2 × 2 force equation.
+
+    ``rl`` = (e^{−h/τ}, (Γ0 − Γ1)/τ, Γ1/τ) of λ = −1/τ relaxes the lateral creep
+    force (module card, "Creep relaxation"); ``g2_0`` is the quasi-static lateral
+    force g2 = μ2(γ) F3 − F20 at the start. Newton solves
+    u2 = e^{−h/τ} u2_k + (Γ0−Γ1)/τ g2_k + Γ1/τ g2(y(u)),  u3 = g3(y(u)).
+    With ``rl`` = :data:`INSTANTANEOUS` (the paper's law, u2 = g2(y(u))) the known
+    part is exactly 0.0 and the factors 1.0, so every operation gives the same
+    floating-point result as an instantaneous-only loop (x − 0.0 = x, 1.0 · x = x).
+    """
     nz = z.shape[0]
     nst = nsteps // every + 1
     Zs = np.zeros((nst, nz), np.complex128)
     Ys = np.zeros((nst, 6))
     Us = np.zeros((nst, 2))
+    er, r0, r1 = rl[0], rl[1], rl[2]
+    relaxed = er != 0.0 or r0 != 0.0
     gamma0, V, mu_stat, K, c1, c2, N, k_h, F20 = (
         cp[0],
         cp[1],
@@ -793,33 +818,29 @@ def _loop(E, W0, W1, Cz, D, z, u0, nsteps, every, nwz, cp, law, vmax):
     )
     tol = 1e-12 * N
     u2, u3 = u0[0], u0[1]
+    g2k = g2_0
     zp = np.empty(nz, np.complex128)
     status, bad_step = 0, -1
-    for i in range(nz):
-        Zs[0, i] = z[i]
-    for r in range(6):
-        acc = 0.0
-        for j in range(nz):
-            acc += (Cz[r, j] * z[j]).real
-        Ys[0, r] = acc
-    Us[0, 0], Us[0, 1] = u2, u3
+    _store_sample(0, z, Cz, Zs, Ys, Us, u2, u3, vmax)  # the start is stored, not checked
     for k in range(nsteps):
         yp0, yp1 = 0.0, 0.0
         for j in range(nz):
             zp[j] = E[j] * z[j] + W0[j, 0] * u2 + W0[j, 1] * u3
             yp0 += (Cz[0, j] * zp[j]).real
             yp1 += (Cz[1, j] * zp[j]).real
+        # known part of the (relaxed) lateral force at the end of the step
+        ar = er * u2 + r0 * g2k if relaxed else 0.0
         # Newton on u = g(yp + D u), 2 unknowns, from the previous force; the force
         # evaluation of an accepted trial point is reused by the next iteration
         v2, v3 = u2, u3
         ok = False
-        y0 = yp0 + D[0, 0] * v2 + D[0, 1] * v3
-        y1 = yp1 + D[1, 0] * v2 + D[1, 1] * v3
-        g2, g3, a, b, c = _forces(y0, y1, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20)
+        g2, g3, a, b, c = _trial_forces(
+            yp0, yp1, D, v2, v3, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20
+        )
         for _it in range(60):
-            r2, r3 = v2 - g2, v3 - g3
-            J11 = 1.0 - (a * D[0, 0] + b * D[1, 0])
-            J12 = -(a * D[0, 1] + b * D[1, 1])
+            r2, r3 = v2 - ar - r1 * g2, v3 - g3
+            J11 = 1.0 - r1 * (a * D[0, 0] + b * D[1, 0])
+            J12 = -r1 * (a * D[0, 1] + b * D[1, 1])
             J21 = -c * D[1, 0]
             J22 = 1.0 - c * D[1, 1]
             det = J11 * J22 - J12 * J21
@@ -832,98 +853,9 @@ def _loop(E, W0, W1, Cz, D, z, u0, nsteps, every, nwz, cp, law, vmax):
             lam_ = 1.0
             for _ls in range(30):
                 w2, w3 = v2 - lam_ * d2, v3 - lam_ * d3
-                y0 = yp0 + D[0, 0] * w2 + D[0, 1] * w3
-                y1 = yp1 + D[1, 0] * w2 + D[1, 1] * w3
-                g2, g3, a, b, c = _forces(y0, y1, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20)
-                if abs(w2 - g2) + abs(w3 - g3) <= res0 or lam_ < 1e-6:
-                    break
-                lam_ *= 0.5
-            v2, v3 = w2, w3
-            if abs(lam_ * d2) + abs(lam_ * d3) <= tol:
-                ok = True
-                break
-        if not ok:
-            status, bad_step = 1, k
-            break
-        u2, u3 = v2, v3
-        for j in range(nz):
-            z[j] = zp[j] + W1[j, 0] * u2 + W1[j, 1] * u3
-        if (k + 1) % every == 0:
-            if not _store_sample((k + 1) // every, z, Cz, Zs, Ys, Us, u2, u3, vmax):
-                status, bad_step = 2, k
-                break
-    return Zs, Ys, Us, z, status, bad_step
-
-
-@numba.njit(cache=True)
-def _loop_relaxed(E, W0, W1, Cz, D, z, u0, g2_0, rl, nsteps, every, nwz, cp, law, vmax):
-    """:func:`_loop` with the lateral creep force relaxed (module card, "Creep relaxation").
-
-    ``rl`` = (e^{−h/τ}, (Γ0 − Γ1)/τ, Γ1/τ) of λ = −1/τ; ``g2_0`` the quasi-static
-    lateral force g2 = μ2(γ) F3 − F20 at the start. Newton solves
-    u2 = e^{−h/τ} u2_k + (Γ0−Γ1)/τ g2_k + Γ1/τ g2(y(u)),  u3 = g3(y(u)).
-    """
-    nz = z.shape[0]
-    nst = nsteps // every + 1
-    Zs = np.zeros((nst, nz), np.complex128)
-    Ys = np.zeros((nst, 6))
-    Us = np.zeros((nst, 2))
-    gamma0, V, mu_stat, K, c1, c2, N, k_h, F20 = (
-        cp[0],
-        cp[1],
-        cp[2],
-        cp[3],
-        cp[4],
-        cp[5],
-        cp[6],
-        cp[7],
-        cp[8],
-    )
-    er, r0, r1 = rl[0], rl[1], rl[2]
-    tol = 1e-12 * N
-    u2, u3 = u0[0], u0[1]
-    g2k = g2_0
-    zp = np.empty(nz, np.complex128)
-    status, bad_step = 0, -1
-    for i in range(nz):
-        Zs[0, i] = z[i]
-    for r in range(6):
-        acc = 0.0
-        for j in range(nz):
-            acc += (Cz[r, j] * z[j]).real
-        Ys[0, r] = acc
-    Us[0, 0], Us[0, 1] = u2, u3
-    for k in range(nsteps):
-        yp0, yp1 = 0.0, 0.0
-        for j in range(nz):
-            zp[j] = E[j] * z[j] + W0[j, 0] * u2 + W0[j, 1] * u3
-            yp0 += (Cz[0, j] * zp[j]).real
-            yp1 += (Cz[1, j] * zp[j]).real
-        # known part of the relaxed lateral force at the end of the step
-        ar = er * u2 + r0 * g2k
-        v2, v3 = u2, u3
-        ok = False
-        y0 = yp0 + D[0, 0] * v2 + D[0, 1] * v3
-        y1 = yp1 + D[1, 0] * v2 + D[1, 1] * v3
-        g2, g3, a, b, c = _forces(y0, y1, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20)
-        for _it in range(60):
-            r2, r3 = v2 - ar - r1 * g2, v3 - g3
-            J11 = 1.0 - r1 * (a * D[0, 0] + b * D[1, 0])
-            J12 = -r1 * (a * D[0, 1] + b * D[1, 1])
-            J21 = -c * D[1, 0]
-            J22 = 1.0 - c * D[1, 1]
-            det = J11 * J22 - J12 * J21
-            if det == 0.0 or not math.isfinite(det):
-                break
-            d2 = (J22 * r2 - J12 * r3) / det
-            d3 = (-J21 * r2 + J11 * r3) / det
-            res0 = abs(r2) + abs(r3)
-            lam_ = 1.0
-            for _ls in range(30):
-                w2, w3 = v2 - lam_ * d2, v3 - lam_ * d3
-                y0 = yp0 + D[0, 0] * w2 + D[0, 1] * w3
-                y1 = yp1 + D[1, 0] * w2 + D[1, 1] * w3
-                g2, g3, a, b, c = _forces(y0, y1, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20)
+                g2, g3, a, b, c = _trial_forces(
+                    yp0, yp1, D, w2, w3, gamma0, V, mu_stat, K, c1, c2, N, k_h, law, F20
+                )
                 if abs(w2 - ar - r1 * g2) + abs(w3 - g3) <= res0 or lam_ < 1e-6:
                     break
                 lam_ *= 0.5
@@ -1037,8 +969,9 @@ def simulate(
         penetration |Δy3| above 10 mm, or any non-finite value).
     tau_s
         Creep relaxation time τ = L/V (s) of the lateral force (module card, "Creep
-        relaxation"); 0 (default) is the paper's instantaneous law, integrated by the
-        unchanged kernel. With τ > 0 the lateral force starts at its steady value
+        relaxation"); 0 (default) is the paper's instantaneous law (the kernel's
+        ``rl`` = :data:`INSTANTANEOUS`, bit for bit the arithmetic of the law alone).
+        With τ > 0 the lateral force starts at its steady value
         (u2 = 0: it cannot jump) unless ``u_start`` = (u2, u3, g2) of a previous
         run's ``u_end`` is given.
     """
@@ -1065,26 +998,8 @@ def simulate(
         [c.gamma0, c.law.V, c.law.mu_stat, c.law.K, c.law.c1, c.law.c2, c.N, model.k_h, model.F20]
     )
     nsteps = int(round((t_end - t0) / dt))
-    u_end = None
     if tau_s == 0.0:
-        loop = _kernel()
-        w0 = time.perf_counter()
-        Zs, Ys, Us, z_end, status, bad = loop(
-            E,
-            np.ascontiguousarray(W0),
-            np.ascontiguousarray(W1),
-            np.ascontiguousarray(dg.Cz),
-            D,
-            z,
-            u0,
-            nsteps,
-            every,
-            dg.n_wz,
-            cp,
-            law_id(model.vertical_law),
-            vmax,
-        )
-        wall = time.perf_counter() - w0
+        rl, g2_0 = INSTANTANEOUS, 0.0  # the paper's law; g2_0 is then not used
     else:
         # τ u̇2 + u2 = g2 integrated exactly for g2 piecewise linear (first-order hold)
         Er, G0r, G1r = _phi01(np.array([-1.0 / tau_s + 0j]), dt)
@@ -1094,26 +1009,27 @@ def simulate(
             u0 = np.array([0.0, u0[1]])
         else:
             u0, g2_0 = np.array(u_start[:2], float), float(u_start[2])
-        w0 = time.perf_counter()
-        Zs, Ys, Us, z_end, g2_end, status, bad = _loop_relaxed(
-            E,
-            np.ascontiguousarray(W0),
-            np.ascontiguousarray(W1),
-            np.ascontiguousarray(dg.Cz),
-            D,
-            z,
-            u0,
-            g2_0,
-            rl,
-            nsteps,
-            every,
-            dg.n_wz,
-            cp,
-            law_id(model.vertical_law),
-            vmax,
-        )
-        wall = time.perf_counter() - w0
-        u_end = np.array([Us[-1, 0], Us[-1, 1], g2_end])
+    loop = _kernel()
+    w0 = time.perf_counter()
+    Zs, Ys, Us, z_end, g2_end, status, bad = loop(
+        E,
+        np.ascontiguousarray(W0),
+        np.ascontiguousarray(W1),
+        np.ascontiguousarray(dg.Cz),
+        D,
+        z,
+        u0,
+        g2_0,
+        rl,
+        nsteps,
+        every,
+        dg.n_wz,
+        cp,
+        law_id(model.vertical_law),
+        vmax,
+    )
+    wall = time.perf_counter() - w0
+    u_end = None if tau_s == 0.0 else np.array([Us[-1, 0], Us[-1, 1], g2_end])
     if status:
         tb = t0 + (bad + 1) * dt
         why = (
