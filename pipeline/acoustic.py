@@ -1007,6 +1007,35 @@ def level_map(
     return full
 
 
+def level_maps(
+    rad: Radiator,
+    rho0: float,
+    c0: float,
+    p_ref: float,
+    sig: Signals,
+    x1: np.ndarray,
+    x3: np.ndarray,
+    p: dict,
+    U: int,
+) -> np.ndarray:
+    """Return the Fig 15 maps (dB), shape (2, 2, len(x1), len(x3)), of :func:`level_map`.
+
+    Index [i, j]: time [t_a, t_b][i], plane [near, far][j] distance from the front
+    (params [maps]).
+    """
+    return np.array(
+        [
+            [
+                level_map(
+                    rad, rho0, c0, p_ref, sig, x1, x3, rad.y_front + d, t, p["maps.window_s"], U
+                )
+                for d in (p["maps.near_distance_m"], p["maps.far_distance_m"])
+            ]
+            for t in (p["maps.t_a_s"], p["maps.t_b_s"])
+        ]
+    )
+
+
 def rms_map(
     rad: Radiator,
     rho0: float,
@@ -1228,17 +1257,7 @@ def main(
     x1, x3 = map_axes(p, n)
     dists = (p["maps.near_distance_m"], p["maps.far_distance_m"])
     ts = (p["maps.t_a_s"], p["maps.t_b_s"])
-    L = np.array(
-        [
-            [
-                level_map(
-                    rad, rho0, c0, p_ref, sig, x1, x3, rad.y_front + d, t, p["maps.window_s"], U
-                )
-                for d in dists
-            ]
-            for t in ts
-        ]
-    )
+    L = level_maps(rad, rho0, c0, p_ref, sig, x1, x3, p, U)
     wall_map = time.perf_counter() - t0
     maps = {
         "x1_m": x1,
@@ -1425,36 +1444,10 @@ def bench(modes_path, response_path, output, params_path: str | Path = PARAMS) -
     n = p["maps.n_grid"]
     x1, x3 = map_axes(p, n)
     # warm-up: numba compilation (cached on disk) is not part of the measurement
-    level_map(
-        rad,
-        air_.rho,
-        air_.c,
-        air_.p_ref,
-        sig,
-        x1[:3],
-        x3[:2],
-        rad.y_front + 0.1,
-        p["maps.t_a_s"],
-        p["maps.window_s"],
-        U,
-    )
+    level_maps(rad, air_.rho, air_.c, air_.p_ref, sig, x1[:3], x3[:2], p, U)
     spectrum_at(rad, air_.rho, air_.c, air_.p_ref, sig, point_1m(rad, p), p, U)
     t0 = time.perf_counter()
-    for t in (p["maps.t_a_s"], p["maps.t_b_s"]):
-        for d in (p["maps.near_distance_m"], p["maps.far_distance_m"]):
-            level_map(
-                rad,
-                air_.rho,
-                air_.c,
-                air_.p_ref,
-                sig,
-                x1,
-                x3,
-                rad.y_front + d,
-                t,
-                p["maps.window_s"],
-                U,
-            )
+    level_maps(rad, air_.rho, air_.c, air_.p_ref, sig, x1, x3, p, U)
     wall_map = time.perf_counter() - t0
     t0 = time.perf_counter()
     spectrum_at(rad, air_.rho, air_.c, air_.p_ref, sig, point_1m(rad, p), p, U)
