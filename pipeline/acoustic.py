@@ -1007,22 +1007,14 @@ def level_map(
     return full
 
 
-def level_maps(
-    rad: Radiator,
-    rho0: float,
-    c0: float,
-    p_ref: float,
-    sig: Signals,
-    x1: np.ndarray,
-    x3: np.ndarray,
-    p: dict,
-    U: int,
-) -> np.ndarray:
+def level_maps(rad: Radiator, air_, sig: Signals, x1, x3, p: dict, U: int) -> np.ndarray:
     """Return the Fig 15 maps (dB), shape (2, 2, len(x1), len(x3)), of :func:`level_map`.
 
-    Index [i, j]: time [t_a, t_b][i], plane [near, far][j] distance from the front
-    (params [maps]).
+    ``air_`` is a :class:`pipeline.materials.Air` (ρ0 kg/m³, c0 m/s, p_ref Pa); x1, x3
+    the grid (m). Index [i, j]: time [t_a, t_b][i], plane [near, far][j] distance from
+    the front (params [maps]).
     """
+    rho0, c0, p_ref = air_.rho, air_.c, air_.p_ref
     return np.array(
         [
             [
@@ -1257,7 +1249,7 @@ def main(
     x1, x3 = map_axes(p, n)
     dists = (p["maps.near_distance_m"], p["maps.far_distance_m"])
     ts = (p["maps.t_a_s"], p["maps.t_b_s"])
-    L = level_maps(rad, rho0, c0, p_ref, sig, x1, x3, p, U)
+    L = level_maps(rad, air_, sig, x1, x3, p, U)
     wall_map = time.perf_counter() - t0
     maps = {
         "x1_m": x1,
@@ -1444,10 +1436,10 @@ def bench(modes_path, response_path, output, params_path: str | Path = PARAMS) -
     n = p["maps.n_grid"]
     x1, x3 = map_axes(p, n)
     # warm-up: numba compilation (cached on disk) is not part of the measurement
-    level_maps(rad, air_.rho, air_.c, air_.p_ref, sig, x1[:3], x3[:2], p, U)
+    level_maps(rad, air_, sig, x1[:3], x3[:2], p, U)
     spectrum_at(rad, air_.rho, air_.c, air_.p_ref, sig, point_1m(rad, p), p, U)
     t0 = time.perf_counter()
-    level_maps(rad, air_.rho, air_.c, air_.p_ref, sig, x1, x3, p, U)
+    level_maps(rad, air_, sig, x1, x3, p, U)
     wall_map = time.perf_counter() - t0
     t0 = time.perf_counter()
     spectrum_at(rad, air_.rho, air_.c, air_.p_ref, sig, point_1m(rad, p), p, U)
