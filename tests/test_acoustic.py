@@ -453,52 +453,24 @@ def test_compare_gives_exact_reduction_for_scaled_response(tmp_path):
     assert (tmp_path / "fig20.png").exists()
 
 
-def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path):
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        ({"distance_m = 1.0": "distance_m = -0.5"}, "point_1m.distance_m"),
+        # a sampling rate too low for the bands asked for
+        ({"f_max_hz = 7080.0": "f_max_hz = 30000.0"}, "too low"),
+    ],
+)
+def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, edit, message):
     modes, mp, rp = _write_inputs(tmp_path)
-    pp = _params(tmp_path, **{"distance_m = 1.0": "distance_m = -0.5"})
+    pp = _params(tmp_path, **edit)
     out = tmp_path / "acoustic" / "baseline"
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pipeline.acoustic",
-            "run",
-            "--modes",
-            str(mp),
-            "--response",
-            str(rp),
-            "--out",
-            str(out),
-            "--params",
-            str(pp),
-        ],
-        capture_output=True,
-        text=True,
-    )
+    cmd = ["-m", "pipeline.acoustic", "run", "--modes", str(mp), "--response", str(rp)]
+    cmd += ["--out", str(out), "--params", str(pp)]
+    r = subprocess.run([sys.executable, *cmd], capture_output=True, text=True)
     assert r.returncode == 2
-    assert r.stderr.strip().count("\n") == 0 and "point_1m.distance_m" in r.stderr
+    assert r.stderr.strip().count("\n") == 0 and message in r.stderr
     assert not out.exists()
-    # a sampling rate too low for the bands asked for
-    pp = _params(tmp_path, **{"f_max_hz = 7080.0": "f_max_hz = 30000.0"})
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pipeline.acoustic",
-            "run",
-            "--modes",
-            str(mp),
-            "--response",
-            str(rp),
-            "--out",
-            str(out),
-            "--params",
-            str(pp),
-        ],
-        capture_output=True,
-        text=True,
-    )
-    assert r.returncode == 2 and "too low" in r.stderr and not out.exists()
 
 
 def test_summary_json_is_flat(tmp_path):
