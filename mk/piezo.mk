@@ -30,9 +30,11 @@ $(R)/bench/piezo.json: $(PIEZO_DEPS) | $(ENV) ## piezo: wall time and peak memor
 	  -o $(R)/bench/piezo_run/piezo/coupling.npz --h-scale $(PIEZO_H) --modes $(PIEZO_MODES) \
 	  --full-fe-points 0 --figures $(R)/bench/piezo_run/figures --bench $@
 
-# make convergence: K^2 of (2,0), (3,0) under mesh refinement
+# make convergence: K^2 of (2,0), (3,0) under mesh refinement (family h = 2.83 ... 0.71 of
+# params/piezo_mesh.toml, solved exactly on the cyclic sector of one patch pair)
 $(R)/piezo/convergence.json: $(PIEZO_DEPS) | $(ENV) ## piezo: K^2 under mesh refinement
-	nice $(PY) -m pipeline.piezo_convergence geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml -o $@
+	nice $(PY) -m pipeline.piezo_convergence geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml \
+	  --production-h $(PIEZO_H) -o $@
 
 ALL_TARGETS   += $(PIEZO_OUT) $(PIEZO_FIGS)
 BENCH_TARGETS += $(R)/bench/piezo.json

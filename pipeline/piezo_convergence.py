@@ -7,8 +7,11 @@ similar meshes. (An earlier family scaled only geometry/wheel.toml's sizes and
 kept the patch size at min(t_p, h·size_tread) = t_p for h = 4..2: the patch and
 the rim under it did not refine, and the successive differences did not shrink.)
 
-For each h the short- and open-circuit problems of pipeline.piezo are solved
-(one factorisation, pipeline.piezo_fe.modes_short_open) and
+For each h the short- and open-circuit problems are solved (one factorisation,
+pipeline.piezo_fe.modes_short_open), by default on the cyclic sector of one
+patch pair reduced exactly to harmonic m for the (m,0) twins (15 identical
+sectors; pipeline.piezo_fe.cyclic_harmonic; 1/15 of the DOFs, so that the
+family can be refined to h = 0.71), with ``--full`` on the whole ring, and
 K² = (ω_D² − ω_E²)/ω_E² of (2,0) and (3,0) is recorded (twins averaged) with
 the short-circuit frequencies and the twin split. The production factor is the
 coarsest h from which each further refinement changes K² of both modes by
@@ -69,7 +72,7 @@ def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
     return out
 
 
-SCALES = (2.83, 2.0, 1.41, 1.0)  # ratio √2 (cyclic sector: the finest needs < 6 GB)
+SCALES = (2.83, 2.0, 1.41, 1.0, 0.71)  # ratio √2 (cyclic sector; the finest: 87k DOF, 2.9 GB)
 
 
 def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> dict:
@@ -104,8 +107,13 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
     return out
 
 
-def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True) -> dict:
-    """Run the refinement study and write ``output`` (JSON)."""
+def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
+         production_h: float | None = None) -> dict:
+    """Run the refinement study and write ``output`` (JSON).
+
+    ``production_h``: also solve the full ring at this member (the stage's
+    PIEZO_H) and report its K² and deviation from the extrapolated value.
+    """
     from geometry import patches as gp
     from geometry import wheel
 
@@ -123,6 +131,14 @@ def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=T
             f"{k} = {v:.5g}" for k, v in rows[-1].items() if k.startswith(("K2", "n_dof"))),
             flush=True)
     res = summarise(rows)
+    if production_h is not None:
+        row = k2_at(wp, pz, ms, production_h)
+        row["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+        res["production_full_ring"] = row
+        for key in ("K2_2_0", "K2_3_0"):
+            if f"extrapolated_{key}" in res:
+                k0 = res[f"extrapolated_{key}"]
+                res[f"production_rel_dev_from_extrapolated_{key}"] = (row[key] - k0) / k0
     write_json(output, res,
                provenance([wheel_toml, piezo_toml, mesh_toml],
                                      {"scales": list(scales), "cyclic": cyclic}))
@@ -172,8 +188,11 @@ def cli(argv: list[str] | None = None) -> dict:
     ap.add_argument("--mesh", default=None, help="params/piezo_mesh.toml (sizes at h = 1)")
     ap.add_argument("--full", action="store_true",
                     help="solve the full ring instead of the cyclic sector (slow)")
+    ap.add_argument("--production-h", type=float, default=None,
+                    help="also solve the full ring at this member (PIEZO_H)")
     a = ap.parse_args(argv)
-    return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh, cyclic=not a.full)
+    return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh, cyclic=not a.full,
+                production_h=a.production_h)
 
 
 if __name__ == "__main__":
