@@ -6,7 +6,10 @@ task only:
 
 ``axisym``   the axisymmetric free wheelset to ``fmax`` (all harmonics) on its
              section mesh: assembly + every harmonic's factorisation and
-             Lanczos (:func:`pipeline.modal.solve_variant`), wall time.
+             Lanczos (:func:`pipeline.modal.solve_variant`), wall time; with two
+             harmonics at a time in two worker processes (``axisym_wall_s``, the
+             production default and the goal) and serial
+             (``axisym_serial_wall_s``, same modes checked).
 ``assembly`` the 3D stiffness with ``pipeline.forms.elastic_stiffness`` at
              quadrature degree 2 and 4, and the component-block assembly used
              in production (:func:`pipeline.modal3d.assemble`).
@@ -64,9 +67,15 @@ def work_axisym(section: str, fmax_hz: float) -> dict:
     sec = modal.load_section(section)
     model = modal.build_model(sec, steel.E, steel.nu, steel.rho, order=2)
     t1 = time.perf_counter()
-    var = modal.solve_variant(model, "free", f_max_hz=fmax_hz, solver="auto")
+    # production: two harmonics at a time in worker processes (pipeline.modal run --workers 2)
+    var = modal.solve_variant(model, "free", f_max_hz=fmax_hz, solver="auto", workers=2)
     t2 = time.perf_counter()
+    var1 = modal.solve_variant(model, "free", f_max_hz=fmax_hz, solver="auto", workers=1)
+    t3 = time.perf_counter()
+    same = var1.f_hz.size == var.f_hz.size and bool(np.allclose(var1.f_hz, var.f_hz, rtol=1e-8))
     return {"axisym_wall_s": t2 - t0, "axisym_assembly_s": t1 - t0, "axisym_solve_s": t2 - t1,
+            "axisym_serial_wall_s": (t1 - t0) + (t3 - t2),
+            "axisym_serial_same_modes": same,
             "axisym_ndof_per_harmonic": int(model.ndof), "axisym_n_modes": int(var.f_hz.size),
             "axisym_m_max": int(var.m_max), "axisym_peak_rss_gb": _peak_rss_gb()}
 

@@ -91,12 +91,15 @@ not changed.
 
 Cost (solver choice by measurement): SuperLU with the symmetric MMD ordering
 beats PARDISO on these 2D sections (no threading gain, 0.3-0.5 s PARDISO
-start-up per factorisation); BLAS runs single-threaded inside ARPACK
-(:class:`blas_threads`). Free wheelset, 33.7k DOF, harmonics 0-9, 103 modes:
-8 s CPU for solve and classification on this shared 2-core machine (the wall
-time there is 2-3× that at a load average of 9; ``solve_and_classify_cpu_s``
-in the summary). About half of the DOFs are in the axle, meshed at the bulk
-size: a coarser axle would halve the cost.
+start-up per factorisation; ``auto`` picks SuperLU below 20k DOF and then
+uses the same ordering, whose fill is half of SuperLU's default COLAMD);
+BLAS runs single-threaded inside ARPACK (:class:`blas_threads`). The axle
+body is meshed at ``mesh.size_axle_m`` (graded from the bulk size at the
+wheel seats; the wheels' meshes are unchanged): 19.0k instead of 33.7k DOF
+per harmonic, axle modes within 0.07 % and wheel modes within 1e-5. Free
+wheelset, harmonics 0-9, 103 modes: about 4 s serial, 2.7 s with
+``workers=2`` (two harmonics at a time in forked processes, the stage's
+default) on the idle 2-core machine (``make bench``, results/bench/modal.json).
 
 Counting: ``n_modes_below_6khz`` counts stored modes (each harmonic m ≥ 1 once,
 its sin/cos twin omitted as in the contract), rigid modes excluded;
@@ -106,6 +109,7 @@ its sin/cos twin omitted as in the contract), rigid modes excluded;
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -450,11 +454,12 @@ def _factorize(A, solver: str):
     on the wheelset section (3.6e6 against 7.0e6 entries in L + U, measured) and
     with it the cost of each Lanczos step.
     """
-    if solver == "superlu":
+    from . import linalg
+
+    if linalg.resolve_solver(solver, A.shape[0]) == "superlu":  # also "auto" on small sections
         lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A",
                        options={"SymmetricMode": True})
         return lu.solve
-    from . import linalg
 
     try:
         return linalg.factorize(A, solver, spd=True)
@@ -709,12 +714,46 @@ def _quad_interpolator(model: Model) -> list[sp.csr_matrix]:
     return out
 
 
+#: what the worker processes of :func:`solve_variant` solve (inherited through fork)
+_JOB: dict = {}
+
+
+def _harmonic_job(args: tuple[int, int, bool]) -> tuple[np.ndarray, np.ndarray]:
+    m, k0, count_first = args
+    j = _JOB
+    return solve_harmonic(j["model"], m, j["f_max_hz"], bc=j["bc"], k0=k0, solver=j["solver"],
+                          count_first=count_first)
+
+
+@contextlib.contextmanager
+def _harmonic_map(workers: int, **job):
+    """Yield ``run(list of (m, k0, count_first)) -> list of (f, phi)``, serial or on a fork pool.
+
+    The harmonics are independent eigenproblems, so ``workers`` processes solve
+    ``workers`` of them at a time (the model reaches them by fork, not by
+    pickling). Serial when ``workers`` is 1 or fork is unavailable.
+    """
+    import multiprocessing as mp
+
+    _JOB.update(job)
+    try:
+        if workers <= 1 or "fork" not in mp.get_all_start_methods():
+            yield lambda batch: [_harmonic_job(b) for b in batch]
+        else:
+            with mp.get_context("fork").Pool(workers) as pool:
+                yield lambda batch: pool.map(_harmonic_job, batch, chunksize=1)
+    finally:
+        _JOB.clear()
+
+
 def solve_variant(model: Model, bc: str, f_max_hz: float = 6000.0, m_max: int = 40,
-                  solver: str = "superlu", progress=None) -> Variant:
+                  solver: str = "superlu", progress=None, workers: int = 1) -> Variant:
     """Solve harmonics m = 0, 1, ... until a harmonic (m ≥ 2) has no mode below f_max_hz.
 
     m_max caps the harmonics (ParameterError if the cap is reached before the
-    spectrum is exhausted).
+    spectrum is exhausted). ``workers`` > 1 solves that many harmonics at a
+    time in worker processes (:func:`_harmonic_map`); the harmonics beyond the
+    first empty one are discarded, so the result is the serial one.
     """
     sec = model.section
     r, y, wq, masks = _sample_fields(model)
@@ -728,32 +767,27 @@ def solve_variant(model: Model, bc: str, f_max_hz: float = 6000.0, m_max: int = 
     k0 = 30  # the wheelset has 26 modes below 6 kHz at m = 0 (summary.json)
     prev = k0  # modes found in the previous harmonic; few -> count before solving
     m = 0
-    while True:
-        t0 = time.perf_counter()
-        f, phi = solve_harmonic(model, m, f_max_hz, bc=bc, k0=k0, solver=solver,
-                                count_first=m >= 2 and prev <= 2)
-        t_solve += time.perf_counter() - t0
-        if progress is not None:
-            progress.update(1, f"m = {m}: {f.size} modes")
-        if f.size == 0 and m >= 2:
-            break
-        k0 = max(6, f.size + 3)
-        prev = f.size
-        Ua, Va, Wa = quad_fields(model, phi)
-        for j in range(f.size):
-            U, V, W = Ua[:, j], Va[:, j], Wa[:, j]
-            ek = wq * (U**2 + V**2 + W**2)
-            e1 = ek[w1].sum()
-            e2 = ek[w2].sum() if w2 is not None else 0.0
-            share = e1 / (e1 + e2) if e1 + e2 > 0 else 1.0
-            wheel = w1 if (w2 is None or share >= 0.5) else w2
-            _, n, fam = classify(r, y, U, V, W, m, weight=wq, axle=axle, wheel=wheel,
-                                 r_range=r_range, f_hz=f[j])
-            recs.append((f[j], m, n, fam, damping_ratio(n, fam), phi[:, j], share))
-        m += 1
-        if m > m_max:
-            raise ParameterError(f"m_max = {m_max}: harmonic {m_max} still has modes below "
-                                 f"{f_max_hz} Hz; raise m_max")
+    done = False
+    with _harmonic_map(max(1, workers), model=model, f_max_hz=f_max_hz, bc=bc,
+                       solver=solver) as run:
+        while not done:
+            t0 = time.perf_counter()
+            batch = [(mm, k0, mm >= 2 and prev <= 2) for mm in range(m, m + max(1, workers))]
+            results = run(batch)
+            t_solve += time.perf_counter() - t0
+            for f, phi in results:
+                if progress is not None:
+                    progress.update(1, f"m = {m}: {f.size} modes")
+                if f.size == 0 and m >= 2:
+                    done = True
+                    break
+                k0 = max(6, f.size + 3)
+                prev = f.size
+                _classify_harmonic(model, m, f, phi, recs, wq, r, y, axle, w1, w2, r_range)
+                m += 1
+                if m > m_max:
+                    raise ParameterError(f"m_max = {m_max}: harmonic {m_max} still has modes "
+                                         f"below {f_max_hz} Hz; raise m_max")
     recs.sort(key=lambda t: (0.0 if t[3] == "rigid" else t[0], t[1]))
     f_hz = np.array([t[0] if t[3] != "rigid" else 0.0 for t in recs])
     fam = np.array([t[3] for t in recs])
@@ -770,6 +804,21 @@ def solve_variant(model: Model, bc: str, f_max_hz: float = 6000.0, m_max: int = 
     if w2 is not None:
         _pair_twins(var)
     return var
+
+
+def _classify_harmonic(model, m, f, phi, recs, wq, r, y, axle, w1, w2, r_range) -> None:
+    """Append (f, m, n, family, ζ, φ, wheel-1 share) of each mode of harmonic m to ``recs``."""
+    Ua, Va, Wa = quad_fields(model, phi)
+    for j in range(f.size):
+        U, V, W = Ua[:, j], Va[:, j], Wa[:, j]
+        ek = wq * (U**2 + V**2 + W**2)
+        e1 = ek[w1].sum()
+        e2 = ek[w2].sum() if w2 is not None else 0.0
+        share = e1 / (e1 + e2) if e1 + e2 > 0 else 1.0
+        wheel = w1 if (w2 is None or share >= 0.5) else w2
+        _, n, fam = classify(r, y, U, V, W, m, weight=wq, axle=axle, wheel=wheel,
+                             r_range=r_range, f_hz=f[j])
+        recs.append((f[j], m, n, fam, damping_ratio(n, fam), phi[:, j], share))
 
 
 def _pair_twins(var: Variant, rel_tol: float = 0.05) -> None:
@@ -979,8 +1028,12 @@ REPORTED_KNOBS = ("web.thickness_rim_m", "web.thickness_hub_m", "rim.depth_m")
 
 def main(wheelset_mesh: str | Path, wheel_mesh: str | Path, out_dir: str | Path,
          geometry: str | Path | None = None, f_max_hz: float = 6000.0, order: int = 2,
-         material: str = "wheel_steel", solver: str = "superlu") -> dict[str, float]:
-    """Solve the three variants and write results/modal/* (module docstring)."""
+         material: str = "wheel_steel", solver: str = "superlu",
+         workers: int = 2) -> dict[str, float]:
+    """Solve the three variants and write results/modal/* (module docstring).
+
+    ``workers``: harmonics solved at a time (:func:`solve_variant`).
+    """
     from . import materials
     from .contracts import check_modes
     from .io import provenance, write_json, write_npz, write_summary
@@ -1005,7 +1058,8 @@ def main(wheelset_mesh: str | Path, wheel_mesh: str | Path, out_dir: str | Path,
         if which not in models:
             models[which] = build_model(sections[which], steel.E, steel.nu, steel.rho, order)
         with Progress(f"modal {which} {bc}") as prog:
-            var = solve_variant(models[which], bc, f_max_hz, solver=solver, progress=prog)
+            var = solve_variant(models[which], bc, f_max_hz, solver=solver, progress=prog,
+                                workers=workers)
         arrays = variant_arrays(var)
         check_modes(arrays, fname)
         results[fname] = (var, arrays)
@@ -1475,6 +1529,8 @@ def cli(argv: list[str] | None = None) -> object:
     a.add_argument("--f-max", type=float, default=6000.0, help="highest frequency (Hz)")
     a.add_argument("--order", type=int, default=2, help="element order 1, 2 or 3")
     a.add_argument("--solver", default="superlu", choices=("superlu", "pardiso", "auto"))
+    a.add_argument("--workers", type=int, default=2,
+                   help="harmonics solved at a time in worker processes (1: serial)")
     b = sub.add_parser("figures", help="Fig 9 and Fig 10 from modes.npz")
     b.add_argument("--modes", default="results/modal/modes.npz")
     b.add_argument("--fig9", default="results/figures/fig09_axial_modes.png")
@@ -1490,7 +1546,8 @@ def cli(argv: list[str] | None = None) -> object:
     args = ap.parse_args(argv)
     if args.action == "run":
         return main(args.wheelset, args.wheel, args.out_dir, geometry=args.geometry,
-                    f_max_hz=args.f_max, order=args.order, solver=args.solver)
+                    f_max_hz=args.f_max, order=args.order, solver=args.solver,
+                    workers=args.workers)
     if args.action == "figures":
         return figures(args.modes, args.fig9, args.fig10)
     if args.action == "calibrate":

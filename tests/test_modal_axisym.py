@@ -306,6 +306,19 @@ def test_rigid_axial_mode_sees_the_whole_wheelset_mass(coarse_run):
     assert np.sum(a["phi_contact"][rigid0, 0] ** 2) == pytest.approx(1.0 / mass, rel=1e-6)
 
 
+def test_two_workers_give_the_serial_modes(coarse_run):
+    """The harmonics are independent: solving two at a time in worker processes gives
+    the serial spectrum (same labels; frequencies to the Lanczos tolerance) and stops
+    at the same first empty harmonic."""
+    tmp, _ = coarse_run
+    model = modal.build_model(modal.load_section(tmp / "wheelset_section.msh"), E, NU, RHO, 2)
+    a = modal.solve_variant(model, "free", 1200.0, workers=1)
+    b = modal.solve_variant(model, "free", 1200.0, workers=2)
+    assert a.m_max == b.m_max and a.f_hz.size == b.f_hz.size > 10
+    assert list(a.m_nd) == list(b.m_nd) and list(a.family) == list(b.family)
+    np.testing.assert_allclose(b.f_hz, a.f_hz, rtol=1e-9, atol=1e-6)
+
+
 def test_missing_mesh_is_a_one_line_error_and_writes_nothing(tmp_path):
     from pipeline.cli import run
 
