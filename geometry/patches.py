@@ -334,12 +334,16 @@ def build(
             cut, _ = occ.intersect([(3, wvol)], [(3, wedge[0])])
             wvol = [t for d, t in cut if d == 3][0]
         vols = add_patches(patches)
+        tools = [(3, v) for v in vols.values()]
+        if sector:  # the contact point (θ = 0) must be a node; the full ring has it on its seam
+            rc0, yc0 = wheel.contact_point(wheel_params)
+            tools.append((0, occ.addPoint(0.0, yc0, rc0)))
         occ.synchronize()
-        out, out_map = occ.fragment([(3, wvol)], [(3, v) for v in vols.values()])
+        out, out_map = occ.fragment([(3, wvol)], tools)
         occ.synchronize()
         wheel_vol = [t for d, t in out_map[0] if d == 3]
         new_vols = {}
-        for (name, _), mapped in zip(vols.items(), out_map[1:], strict=True):
+        for (name, _), mapped in zip(vols.items(), out_map[1:1 + len(vols)], strict=True):
             vt = [t for d, t in mapped if d == 3]
             if len(vt) != 1:
                 raise RuntimeError(f"{name}: fragment split the patch ({vt})")

@@ -6,10 +6,15 @@
 # summary.json and Figs 7, 8, 12. PIEZO_H is the member of the mesh-size family of
 # params/piezo_mesh.toml (every size times PIEZO_H; production value from
 # `make convergence`: from PIEZO_H on, each refinement changes K^2 by < 2 %).
+# The stage solves the cyclic sector of one patch pair harmonic by harmonic
+# (--cyclic, pipeline/piezo_cyclic.py: exact for the 15 identical pairs), the very
+# mesh of the convergence study's member PIEZO_H.
 
-PIEZO_H     ?= 2.0
-PIEZO_MODES ?= 45
-PIEZO_DEPS  := pipeline/piezo.py pipeline/piezo_fe.py pipeline/piezo_material.py pipeline/shunt.py \
+PIEZO_H     ?= 1.0
+PIEZO_MODES ?= 5
+PIEZO_FULL_FE_POINTS ?= 3
+PIEZO_DEPS  := pipeline/piezo.py pipeline/piezo_fe.py pipeline/piezo_cyclic.py \
+               pipeline/piezo_material.py pipeline/shunt.py \
                pipeline/forms.py pipeline/linalg.py pipeline/modal3d.py pipeline/modal.py \
                pipeline/scenarios.py geometry/patches.py geometry/wheel.py geometry/__init__.py \
                geometry/wheel.toml params/piezo.toml params/piezo_mesh.toml $(COMMON)
@@ -19,7 +24,8 @@ PIEZO_OUT   := $(R)/piezo/coupling.npz $(R)/piezo/response.npz $(R)/piezo/tables
 
 $(PIEZO_OUT) $(PIEZO_FIGS) &: $(PIEZO_DEPS) | $(ENV) ## piezo wheel: K^2, C^S, Theta, Table 7/8, Figs 7, 8, 12
 	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml -o $(R)/piezo/coupling.npz \
-	  --h-scale $(PIEZO_H) --modes $(PIEZO_MODES) --figures $(FIG)
+	  --h-scale $(PIEZO_H) --cyclic --modes-per-harmonic $(PIEZO_MODES) \
+	  --full-fe-points $(PIEZO_FULL_FE_POINTS) --figures $(FIG)
 
 piezo: $(R)/piezo/summary.json ## the piezo stage (alias)
 .PHONY: piezo
@@ -27,10 +33,11 @@ piezo: $(R)/piezo/summary.json ## the piezo stage (alias)
 # make bench: short + open eigenproblems at the production mesh (wall time, peak RSS)
 $(R)/bench/piezo.json: $(PIEZO_DEPS) | $(ENV) ## piezo: wall time and peak memory of the short + open solves
 	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml \
-	  -o $(R)/bench/piezo_run/piezo/coupling.npz --h-scale $(PIEZO_H) --modes $(PIEZO_MODES) \
-	  --full-fe-points 0 --figures $(R)/bench/piezo_run/figures --bench $@
+	  -o $(R)/bench/piezo_run/piezo/coupling.npz --h-scale $(PIEZO_H) --cyclic \
+	  --modes-per-harmonic $(PIEZO_MODES) --full-fe-points 0 --figures $(R)/bench/piezo_run/figures \
+	  --bench $@
 
-# make convergence: K^2 of (2,0), (3,0) under mesh refinement (family h = 2.83 ... 0.71 of
+# make convergence: K^2 of (2,0), (3,0) under mesh refinement (family h = 2.83 ... 0.5 of
 # params/piezo_mesh.toml, solved exactly on the cyclic sector of one patch pair)
 $(R)/piezo/convergence.json: $(PIEZO_DEPS) | $(ENV) ## piezo: K^2 under mesh refinement
 	nice $(PY) -m pipeline.piezo_convergence geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml \

@@ -49,6 +49,19 @@ def _mkl_pardiso():
     return _MKL["pardiso"]
 
 
+def set_threads(n: int) -> None:
+    """Set the number of threads MKL (PARDISO) uses in this process (no-op without MKL).
+
+    Forked workers that solve independent problems side by side (e.g.
+    pipeline.piezo_cyclic.fork_map) each use cores / workers threads.
+    """
+    if not _pardiso_available():
+        return
+    import pypardiso
+
+    pypardiso.PyPardisoSolver().libmkl.MKL_Set_Num_Threads(int(max(1, n)))
+
+
 def _pardiso_available() -> bool:
     if "available" not in _MKL:
         try:

@@ -377,38 +377,51 @@ class SectionSampler:
     weight: np.ndarray     # (p,) r ΔA (m³/rad)
     n_theta: int
     P: sp.csr_matrix       # (p·N_θ, n_scalar)
+    theta: np.ndarray | None = None  # (N_θ,) sample angles (rad); None: 2πi/N_θ
 
     def cylindrical(self, phi: np.ndarray) -> np.ndarray:
         """Return (u_r, u_θ, u_y) of the vector P2 fields ``phi`` (3 n, k): shape (3, p, N_θ, k)."""
         k = phi.shape[1]
         ux = np.stack([self.P @ phi[c::3] for c in range(3)])          # (3, p·N_θ, k)
         ux = ux.reshape(3, self.r.size, self.n_theta, k)
-        theta = TWO_PI * np.arange(self.n_theta) / self.n_theta
+        theta = self.theta
+        if theta is None:
+            theta = TWO_PI * np.arange(self.n_theta) / self.n_theta
         er, et, ey = cylindrical_basis(theta)
         return np.stack([np.einsum("ct,cptk->ptk", e, ux) for e in (er, et, ey)])
 
     def harmonics(self, phi: np.ndarray, m_max: int):
-        """Return (energy (k, m_max+1), z (3, p, m_max+1, k) complex) of the θ-Fourier series.
+        """Return (energy (k, m_max+1), z (3, p, m_max+1, k) complex): :func:`fourier_harmonics`."""
+        return fourier_harmonics(self.cylindrical(phi), self.weight, m_max)
 
-        z_{c,m} = (1/π) Σ_θ u_c e^{−imθ} Δθ (m ≥ 1), (1/2π) Σ ... (m = 0), so that
-        u_c = Re Σ_m z_{c,m} e^{imθ}; energy E_m = c_m Σ_j w_j Σ_c |z_{c,m}|².
-        """
-        u = self.cylindrical(phi)
-        zf = np.fft.rfft(u, axis=2) / self.n_theta                     # (3, p, N_θ/2+1, k)
-        z = 2.0 * zf[:, :, : m_max + 1]
-        z[:, :, 0] *= 0.5
-        cm = np.array([TWO_PI] + [math.pi] * m_max)
-        energy = np.einsum("p,cpmk->km", self.weight, np.abs(z) ** 2) * cm
-        return energy, z
+
+def fourier_harmonics(u: np.ndarray, weight: np.ndarray, m_max: int):
+    """Return (energy (k, m_max+1), z (3, p, m_max+1, k) complex) of the θ-Fourier series.
+
+    ``u`` (3, p, N_θ, k): cylindrical components sampled at N_θ equally spaced
+    angles θ_0 + 2πi/N_θ (θ_0 only rotates the phases of z, not the energies).
+    z_{c,m} = (1/π) Σ_θ u_c e^{−imθ} Δθ (m ≥ 1), (1/2π) Σ ... (m = 0), so that
+    u_c = Re Σ_m z_{c,m} e^{imθ}; energy E_m = c_m Σ_j w_j Σ_c |z_{c,m}|².
+    """
+    n_theta = u.shape[2]
+    zf = np.fft.rfft(u, axis=2) / n_theta                              # (3, p, N_θ/2+1, k)
+    z = 2.0 * zf[:, :, : m_max + 1]
+    z[:, :, 0] *= 0.5
+    cm = np.array([TWO_PI] + [math.pi] * m_max)
+    energy = np.einsum("p,cpmk->km", weight, np.abs(z) ** 2) * cm
+    return energy, z
 
 
 def section_sampler(mesh, n_theta: int = 48, spacing: float | None = None,
-                    points: tuple[np.ndarray, np.ndarray] | None = None) -> SectionSampler:
+                    points: tuple[np.ndarray, np.ndarray] | None = None,
+                    thetas: np.ndarray | None = None, theta_grid: float = 0.0) -> SectionSampler:
     """Build a :class:`SectionSampler` for ``mesh`` (axis X2, θ per pipeline.contracts).
 
     Section points: ``points = (r, y)`` if given (weights: r, i.e. uniform
     area), else a uniform (r, y) grid of pitch ``spacing`` (default: a third
-    of the median edge length) kept where it lies inside the mesh at θ = 0.
+    of the median edge length) kept where it lies inside the mesh at
+    θ = ``theta_grid``. Sample angles: ``thetas`` if given (a sector mesh,
+    pipeline.piezo_cyclic), else the N_θ angles 2πi/N_θ.
     """
     X = mesh.p
     r_all = np.hypot(X[0], X[2])
@@ -420,18 +433,21 @@ def section_sampler(mesh, n_theta: int = 48, spacing: float | None = None,
         rg = np.arange(r_all.min() + spacing / 2, r_all.max(), spacing)
         yg = np.arange(y_all.min() + spacing / 2, y_all.max(), spacing)
         R, Y = (a.ravel() for a in np.meshgrid(rg, yg, indexing="ij"))
-        P0, ok = probe_matrix(mesh, cylindrical_to_xyz(R, np.zeros_like(R), Y), outside_tol=1e-9)
+        P0, ok = probe_matrix(mesh, cylindrical_to_xyz(R, np.full_like(R, theta_grid), Y),
+                              outside_tol=1e-9)
         r, y = R[ok], Y[ok]
         w = r * spacing ** 2
     else:
         r, y = (np.asarray(a, dtype=float) for a in points)
         w = r.copy()
-    theta = TWO_PI * np.arange(n_theta) / n_theta
+    theta = TWO_PI * np.arange(n_theta) / n_theta if thetas is None else np.asarray(thetas, float)
+    n_theta = theta.size
     RR = np.repeat(r, n_theta)
     TT = np.tile(theta, r.size)
     YY = np.repeat(y, n_theta)
     P, _ = probe_matrix(mesh, cylindrical_to_xyz(RR, TT, YY))
-    return SectionSampler(r=r, y=y, weight=w, n_theta=n_theta, P=P)
+    return SectionSampler(r=r, y=y, weight=w, n_theta=n_theta, P=P,
+                          theta=None if thetas is None else theta)
 
 
 def harmonic_profile(z: np.ndarray, m: int) -> np.ndarray:

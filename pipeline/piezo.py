@@ -8,10 +8,14 @@ PZT patches (Table 6, params/piezo.toml) bonded on the flat rim faces
 (pipeline.piezo_fe, forms in pipeline.forms); mesh: member ``h_scale`` of the
 size family params/piezo_mesh.toml (every size times h; the bonded-face edges of
 the patches, where the steel/PZT corner concentrates strain and charge, graded
-finest; geometry/patches.py). Each patch's ground electrode is
-its bonded face (φ = 0); circuit j joins the hot electrodes of the front and
-back patch at angle θ_j, the back one with polarity ``circuits.back_polarity``
-(one voltage unknown per circuit, equipotential electrodes).
+finest; geometry/patches.py). Production (``cyclic``): the sector of one patch
+pair, solved harmonic by harmonic and expanded exactly to the ring
+(pipeline.piezo_cyclic; the same answers as the whole ring on the same mesh,
+tests/test_piezo_ring.py, with 1/15 of the dofs per solve); else the whole
+ring. Each patch's ground electrode is its bonded face (φ = 0); circuit j joins
+the hot electrodes of the front and back patch at angle θ_j, the back one with
+polarity ``circuits.back_polarity`` (one voltage unknown per circuit,
+equipotential electrodes).
 
 * Short circuit (all V_j = 0): ω_E, mass-normalised modes Φ (labels (m, n,
   family) by pipeline.modal3d.classify_modes, i.e. pipeline.modal.classify).
@@ -56,7 +60,7 @@ from .cli import run
 from .errors import ParameterError
 from .io import provenance, write_json, write_npz, write_summary
 from .materials import solid
-from .progress import Progress
+from .progress import PeakMemory, Progress
 
 TWO_PI = 2 * math.pi
 MESH_TOML = Path(__file__).resolve().parent.parent / "params" / "piezo_mesh.toml"
@@ -179,15 +183,15 @@ def contact_dofs(a: pf.Assembled, mesh, x_contact: np.ndarray) -> np.ndarray:
     return np.array([nd[1], nd[2]])
 
 
-def label_modes(mesh, geo, phi, f_hz, m_max: int = 12):
-    """Classify modes with the 3D model's rule (pipeline.modal3d / pipeline.modal.classify).
+def section_points(mesh, geo, theta_grid: float = 0.0):
+    """Return (r, y, weight) of the section sample points of ``mesh`` at θ = ``theta_grid``.
 
-    Section sample points inside patches are dropped (they exist only at the
-    patches' angles), so the harmonic analysis sees the wheel alone.
+    Points inside patches are dropped (the patches exist only at their
+    angles), so that the harmonic analysis sees the wheel alone.
     """
     from . import modal3d
 
-    s0 = modal3d.section_sampler(mesh, n_theta=48)
+    s0 = modal3d.section_sampler(mesh, thetas=np.array([theta_grid]), theta_grid=theta_grid)
     keep = np.ones(s0.r.size, dtype=bool)
     for p in geo["patches"]:
         y0, y1 = sorted((p.y_bond, p.y_free))
@@ -197,19 +201,88 @@ def label_modes(mesh, geo, phi, f_hz, m_max: int = 12):
             & (s0.y > y0 - 1e-9)
             & (s0.y < y1 + 1e-9)
         )
-    s = modal3d.section_sampler(mesh, n_theta=48, points=(s0.r[keep], s0.y[keep]))
-    s.weight[:] = s0.weight[keep]
+    return s0.r[keep], s0.y[keep], s0.weight[keep]
+
+
+def label_modes(mesh, geo, phi, f_hz, m_max: int = 12):
+    """Classify modes with the 3D model's rule (pipeline.modal3d / pipeline.modal.classify)."""
+    from . import modal3d
+
+    r, y, w = section_points(mesh, geo)
+    s = modal3d.section_sampler(mesh, n_theta=48, points=(r, y))
+    s.weight[:] = w
     m_nd, n_nc, fam, purity, _ = modal3d.classify_modes(s, phi, f_hz, m_max)
     return m_nd, n_nc, fam, purity
 
 
-def solve_conditions(a: pf.Assembled, k: int, f_shift_hz: float = 20.0):
-    """Short- and open-circuit modes from one factorisation (pipeline.piezo_fe.modes_short_open)."""
-    sigma = -(TWO_PI * f_shift_hz) ** 2
-    t0 = time.perf_counter()
-    out = pf.modes_short_open(a, k, sigma)
-    out["short_s"] = out["open_s"] = 0.5 * (time.perf_counter() - t0)
-    return out
+def model_full(a: pf.Assembled, geo: dict, mesh, n_modes: int, sigma: float):
+    """Solve the whole ring: return (Ring, labels (m, n, family, purity), full-FE receptance).
+
+    Short- and open-circuit modes from one factorisation
+    (pipeline.piezo_fe.modes_short_open), Θ, C^S, C_free(σ), the patch
+    charges and the residual terms for the unit X2 force at the contact.
+    """
+    from .piezo_cyclic import Ring
+
+    cdofs = contact_dofs(a, mesh, geo["contact"])
+    e2 = np.zeros(a.n_u)
+    e2[cdofs[0]] = 1.0
+    sol = pf.modes_short_open(a, n_modes, sigma, loads=e2)
+    lam_s, phi_s = sol["short"]
+    lam_o, phi_o = sol["open"]
+    f_s = np.sign(lam_s) * np.sqrt(abs(lam_s)) / TWO_PI
+    labels = label_modes(mesh, geo, phi_s, f_s)
+    j_open, mac = pair_open(phi_s, phi_o, a.M)
+    tp = pf.TwoPort.of(a)
+    Theta = tp.theta(phi_s)
+    qreg = tp.region_charges(phi_s)
+    n_c = a.n_circuits
+    circuit = {k: c for c, k in enumerate(sorted({p.index for p in geo["patches"]}))}
+    q = {s_: np.zeros((len(lam_s), n_c)) for s_ in ("front", "back")}
+    for r, p in enumerate(geo["patches"]):
+        q[p.side][:, circuit[p.index]] += qreg[:, r]
+    # residual terms (pipeline.piezo_fe.TwoPort.force_residuals), u_f from the same factor
+    u_f = sol["u_loads"][:, 0]
+    pf_ = phi_s.T @ e2
+    rho = a.P.T @ tp.hot_charges(u_f[:, None])[:, 0] - Theta.T @ (pf_ / (lam_s - sigma))
+    h_res = float(e2 @ u_f - np.sum(pf_ * pf_ / (lam_s - sigma)))
+    ring = Ring(lam_s=lam_s, lam_o=lam_o, harmonic=np.full(len(lam_s), -1), j_open=j_open,
+                mac=mac, phi_c=phi_s[cdofs].T, Theta=Theta, CS=tp.clamped_capacitance(),
+                C_free=sol["C_free"], q_front=q["front"], q_back=q["back"], rho=rho,
+                h_res=h_res, f_complete_hz=float(f_s[-1]), samples=np.zeros((3, 0, 0, 0)))
+
+    def full_fe(omega, Y):
+        return full_fe_receptance(a, omega, Y, cdofs[0], cdofs[0])
+
+    return ring, labels, full_fe
+
+
+def model_cyclic(a: pf.Assembled, geo: dict, mesh, n_elastic: int, sigma: float,
+                 progress=None, workers: int = 1):
+    """Solve the cyclic sector harmonic by harmonic (pipeline.piezo_cyclic, exact).
+
+    ``n_elastic`` elastic modes per harmonic, ``workers`` harmonics at a time.
+    Returns (Ring, labels (m, n, family, purity), full-FE receptance for
+    identical shunts on all circuits), as :func:`model_full` for the ring.
+    """
+    from . import modal3d
+    from . import piezo_cyclic as pcy
+
+    alpha = geo["sector_angle"]
+    theta0 = float(np.mean([p.theta_c for p in geo["patches"]]))
+    r, y, w = section_points(mesh, geo, theta0)
+    sampler = modal3d.section_sampler(mesh, points=(r, y),
+                                      thetas=theta0 + alpha * np.array([-1.0, 0.0, 1.0]) / 3)
+    sampler.weight[:] = w
+    note = None if progress is None else (lambda msg: progress.update(1, msg))
+    ring = pcy.ring_from_sector(a, geo, n_elastic, sigma, sampler, note, workers)
+    f_s = np.sign(ring.lam_s) * np.sqrt(abs(ring.lam_s)) / TWO_PI
+    labels = modal3d.classify_modes(pcy.BlochSamples(r, y, w), ring.samples, f_s, 12)[:4]
+
+    def full_fe(omega, Y):
+        return pcy.full_fe_receptance(a, geo, omega, Y, workers)
+
+    return ring, labels, full_fe
 
 
 def pair_open(phi_s: np.ndarray, phi_o: np.ndarray, M) -> tuple[np.ndarray, np.ndarray]:
@@ -472,10 +545,18 @@ def main(
     figures: str | Path | None = "results/figures",
     bench: str | Path | None = None,
     mesh_toml: str | Path = MESH_TOML,
+    cyclic: bool = False,
+    modes_per_harmonic: int = 5,
+    workers: int = 2,
 ) -> dict:
     """Run the stage; ``output`` is ``results/piezo/coupling.npz``. Returns the summary.
 
     ``mesh_toml``: the mesh-size family (params/piezo_mesh.toml), member ``h_scale``.
+    ``cyclic``: solve the sector of one patch pair harmonic by harmonic
+    (pipeline.piezo_cyclic; exact for the 15 identical pairs, 1/15 of the
+    dofs per solve), ``modes_per_harmonic`` elastic modes each (plus the
+    rigid-body modes), ``workers`` harmonics at a time; else the whole ring
+    with ``n_modes`` modes.
     """
     from geometry import patches as gp
     from geometry import wheel
@@ -491,46 +572,51 @@ def main(
     gp.layout(pz, wheel.flat_faces(wp))  # layout errors before any gmsh call
     with Progress("piezo: mesh + assemble"):
         t0 = time.perf_counter()
-        geo, mesh, a, mat = build_model(wp, pz, ms, h_scale)
+        geo, mesh, a, mat = build_model(wp, pz, ms, h_scale, d31_source, sector=cyclic)
         t_build = time.perf_counter() - t0
-    n_c = a.n_circuits
-    with Progress("piezo: short + open eigenproblems"):
+    sigma = -((TWO_PI * 20.0) ** 2)
+    with Progress("piezo: short + open eigenproblems" + (" (cyclic harmonics)" if cyclic else "")
+                  ) as prog, PeakMemory() as mem:
         t0 = time.perf_counter()
-        sol = solve_conditions(a, n_modes)
+        if cyclic:
+            ring, labels, full_fe = model_cyclic(a, geo, mesh, modes_per_harmonic, sigma, prog,
+                                                 workers)
+        else:
+            ring, labels, full_fe = model_full(a, geo, mesh, n_modes, sigma)
         t_solve = time.perf_counter() - t0
-    rss_gb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-    lam_s, phi_s = sol["short"]
-    lam_o, phi_o = sol["open"]
+    # peak of the process tree (the forked harmonic workers included), and of this process
+    rss_gb = max(mem.peak_gb, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e9)
+    if ring.f_complete_hz < fmax_K_hz:
+        raise ParameterError(
+            f"the computed modes are complete only up to {ring.f_complete_hz:.0f} Hz, below "
+            f"fmax_K_hz = {fmax_K_hz:.0f} Hz: raise --modes-per-harmonic (or --modes)")
+    n_c = ring.CS.shape[0]
+    lam_s, lam_o = ring.lam_s, ring.lam_o
     f_s = np.sign(lam_s) * np.sqrt(abs(lam_s)) / TWO_PI
     f_o = np.sign(lam_o) * np.sqrt(abs(lam_o)) / TWO_PI
-    with Progress("piezo: labels, Θ, C"):
-        m_s, n_s, fam_s, pur_s = label_modes(mesh, geo, phi_s, f_s)
-        lab_s = [(int(m), int(n), str(fm)) for m, n, fm in zip(m_s, n_s, fam_s, strict=True)]
-        groups = group_labels(f_s, lab_s)
-        j_open, mac = pair_open(phi_s, phi_o, a.M)
-        tp = pf.TwoPort.of(a)
-        CS = tp.clamped_capacitance()
-        Theta = tp.theta(phi_s)
-        sigma = -((TWO_PI * 20.0) ** 2)
-        C_free = tp.free_capacitance(sigma)
-        C_eff = C_free - Theta.T @ (Theta / (lam_s - sigma)[:, None])
-        C_eff = 0.5 * (C_eff + C_eff.T)
-        lam_r = pf.reduced_open_omega2(lam_s, Theta, C_eff)
-        lam_r_cs = pf.reduced_open_omega2(lam_s, Theta, CS)
-        qreg = tp.region_charges(phi_s)
-        cdofs = contact_dofs(a, mesh, geo["contact"])
-        e2 = np.zeros(a.n_u)
-        e2[cdofs[0]] = 1.0
-        rho, h_res = tp.force_residuals(e2, e2, lam_s, phi_s, sigma)
-    phi_c = phi_s[cdofs].T  # (n, 2)
+    m_s, n_s, fam_s, pur_s = labels
+    lab_s = [(int(m), int(n), str(fm)) for m, n, fm in zip(m_s, n_s, fam_s, strict=True)]
+    groups = group_labels(f_s, lab_s)
+    j_open, mac = ring.j_open, ring.mac
+    CS, Theta, C_free = ring.CS, ring.Theta, ring.C_free
+    C_eff = C_free - Theta.T @ (Theta / (lam_s - sigma)[:, None])
+    C_eff = 0.5 * (C_eff + C_eff.T)
+    lam_r = pf.reduced_open_omega2(lam_s, Theta, C_eff)
+    lam_r_cs = pf.reduced_open_omega2(lam_s, Theta, CS)
+    rho, h_res = ring.rho, ring.h_res
+    phi_c = ring.phi_c  # (n, 2)
+    n_copies = n_c if cyclic else 1
     summary: dict = {
-        "n_dof_u": int(a.n_u),
-        "n_dof_phi": int(a.Kpp.shape[0]),
+        "model": "cyclic sector (exact harmonics)" if cyclic else "full ring",
+        "n_dof_u": int(a.n_u) * n_copies,
+        "n_dof_phi": int(a.Kpp.shape[0]) * n_copies,
+        "n_dof_u_solved": int(a.n_u),
         "n_circuits": n_c,
         "h_scale": h_scale,
         "n_modes": n_modes,
         "d31_source": pz["material.d31_source"],
         "f_max_computed_hz": float(f_s[-1]),
+        "f_complete_hz": ring.f_complete_hz,
     }
     summary.update({f"mesh_{k}_size_m": v for k, v in geo["sizes"].items()
                     if k not in ("rim_zone", "edge_zone")})
@@ -575,22 +661,17 @@ def main(
             )
     # polarity check: the front and back charges of (2,0) add with the chosen polarity
     i20 = kdata[(2, 0)]["idx"][0]
-    nreg = len(geo["patches"])
-    sign = np.array(
-        [1.0 if p.side == "front" else float(pz["circuits.back_polarity"]) for p in geo["patches"]]
-    )
-    front = np.array([p.side == "front" for p in geo["patches"]])
-    qf = qreg[i20, front] * sign[front]
-    qb = qreg[i20, ~front] * sign[~front]
+    qf = ring.q_front[i20]
+    qb = ring.q_back[i20] * float(pz["circuits.back_polarity"])
     big = abs(qf) > 0.3 * abs(qf).max()
     summary["polarity_charges_add_2_0"] = bool(np.all(qf[big] * qb[big] > 0))
     summary["charge_ratio_back_front_2_0"] = float(np.sum(qb * qf) / np.sum(qf * qf))
-    del nreg
     # capacitances
     summary["CS_circuit_F"] = float(np.mean(np.diag(CS)))
     summary["C_eff_circuit_F"] = float(np.mean(np.diag(C_eff)))
     summary["C_free_circuit_F"] = float(np.mean(np.diag(C_free)))
-    pf0 = [p for p in geo["patches"] if p.index == 0]
+    layout_all = gp.layout(pz, wheel.flat_faces(wp))
+    pf0 = [p for p in layout_all if p.index == 0]
     area = sum(p.dtheta * (p.r_out**2 - p.r_in**2) / 2 for p in pf0)
     t_p = pz["patches.thickness_m"]
     summary["CS_plate_formula_F"] = float(mat.epsS[2, 2] * area / t_p)
@@ -627,7 +708,7 @@ def main(
     res = {"rho": rho, "h_res": h_res}
     curves, table8 = {}, {}
     resp_arrays = {}
-    theta_c = np.array([p.theta_c for p in geo["patches"] if p.side == "front"])
+    theta_c = np.array([p.theta_c for p in layout_all if p.side == "front"])
     for case in (1, 2, 3, 4):
         Y, desc = case_admittances(case, summary, theta_c)
         for m, n in TARGETS:
@@ -707,7 +788,7 @@ def main(
                     if full_fe_points > 1
                     else np.array([f[np.argmax(Hu)]])
                 )
-                Hfull = full_fe_receptance(a, TWO_PI * fsel, c["Y"], cdofs[0], cdofs[0])
+                Hfull = full_fe(TWO_PI * fsel, c["Y"])
                 Hred = np.abs(
                     pf.reduced_receptance(
                         TWO_PI * fsel, lam_s, Theta, C_eff, c["Y"], phi_c[:, 0], phi_c[:, 0], **res
@@ -722,6 +803,7 @@ def main(
             t_full = time.perf_counter() - t0
     # outputs
     params_used = {
+        "cyclic": cyclic,
         "h_scale": h_scale,
         "n_modes": n_modes,
         "fmax_K_hz": fmax_K_hz,
@@ -752,8 +834,7 @@ def main(
     )
     write_npz(out.with_name("response.npz"), resp_arrays, prov)
     summary["piezo_build_s"] = t_build
-    summary["piezo_solve_short_s"] = sol["short_s"]
-    summary["piezo_solve_open_s"] = sol["open_s"]
+    summary["piezo_solve_s"] = t_solve
     summary["piezo_full_fe_s"] = t_full
     summary["piezo_wall_s_total"] = time.perf_counter() - t_start
     summary["k31_sq_material"] = mat0.k31_sq
@@ -775,7 +856,8 @@ def main(
     if figures is not None:
         fig_dir = Path(figures)
         fig_dir.mkdir(parents=True, exist_ok=True)
-        fig_layout(fig_dir / "fig12_patch_layout.png", geo, wheel.flat_faces(wp))
+        fig_layout(fig_dir / "fig12_patch_layout.png", {"patches": layout_all},
+                   wheel.flat_faces(wp))
         fig_response(fig_dir / "fig07_shunted_response.png", curves)
         c = curves[(2, 0)]
         z17 = c["w17"]
@@ -798,10 +880,10 @@ def main(
                 "piezo_wall_s": t_solve,
                 "piezo_peak_rss_gb": rss_gb,
                 "piezo_build_s": t_build,
-                "piezo_short_s": sol["short_s"],
-                "piezo_open_s": sol["open_s"],
-                "n_dof_u": int(a.n_u),
-                "n_dof_phi": int(a.Kpp.shape[0]),
+                "n_dof_u": summary["n_dof_u"],
+                "n_dof_phi": summary["n_dof_phi"],
+                "n_dof_u_solved": int(a.n_u),
+                "model": summary["model"],
                 "h_scale": h_scale,
                 "n_modes": n_modes,
                 "solver": "pardiso (pipeline.linalg auto)",
@@ -825,7 +907,14 @@ def cli(argv: list[str] | None = None) -> dict:
         help="member of the mesh-size family: factor on every size of --mesh",
     )
     ap.add_argument("--mesh", default=str(MESH_TOML), help="params/piezo_mesh.toml (h = 1 sizes)")
-    ap.add_argument("--modes", type=int, default=45, help="number of modes per condition")
+    ap.add_argument("--modes", type=int, default=45,
+                    help="number of modes per condition (full ring)")
+    ap.add_argument("--cyclic", action="store_true",
+                    help="solve the sector of one patch pair harmonic by harmonic (exact)")
+    ap.add_argument("--modes-per-harmonic", type=int, default=5,
+                    help="elastic modes per cyclic harmonic and condition (--cyclic)")
+    ap.add_argument("--workers", type=int, default=2,
+                    help="cyclic harmonics solved at a time in forked processes (--cyclic)")
     ap.add_argument("--d31", choices=("paper", "dataset"), default=None, help="override d31_source")
     ap.add_argument(
         "--full-fe-points", type=int, default=5, help="full-FE frequencies per mode (0: skip)"
@@ -833,8 +922,9 @@ def cli(argv: list[str] | None = None) -> dict:
     ap.add_argument("--figures", default="results/figures")
     ap.add_argument("--bench", default=None, help="write results/bench/piezo.json")
     a = ap.parse_args(argv)
-    if a.h_scale <= 0 or a.modes < 10:
-        raise ParameterError("--h-scale must be positive and --modes at least 10")
+    if a.h_scale <= 0 or a.modes < 10 or a.modes_per_harmonic < 2 or a.workers < 1:
+        raise ParameterError("--h-scale must be positive, --modes at least 10, "
+                             "--modes-per-harmonic at least 2 and --workers at least 1")
     return main(
         a.wheel,
         a.piezo,
@@ -846,6 +936,9 @@ def cli(argv: list[str] | None = None) -> dict:
         figures=a.figures,
         bench=a.bench,
         mesh_toml=a.mesh,
+        cyclic=a.cyclic,
+        modes_per_harmonic=a.modes_per_harmonic,
+        workers=a.workers,
     )
 
 

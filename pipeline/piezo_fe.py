@@ -113,6 +113,7 @@ class Assembled:
     n_circuits: int
     ubasis: Basis = field(repr=False)
     n_regions: int = 0
+    T: sp.csr_matrix | None = field(default=None, repr=False)  # cyclic: sector dofs = T x (complex)
 
     @property
     def n_u(self) -> int:
@@ -283,7 +284,7 @@ def modes(a: Assembled, condition: str, k: int, sigma: float, solver: str = "aut
 
 
 def modes_short_open(a: Assembled, k: int, sigma: float, solver: str = "auto",
-                     tol: float = 0.0) -> dict:
+                     tol: float = 0.0, loads: np.ndarray | None = None) -> dict:
     """Short- and open-circuit modes from ONE factorisation (exact, rank-c update).
 
     K^D = K^E + G (C^S)⁻¹ Gᵀ is a rank-c update of K^E, so with A = K^E − σM
@@ -291,7 +292,9 @@ def modes_short_open(a: Assembled, k: int, sigma: float, solver: str = "auto",
     A⁻¹G = −X_u, X the static short-circuit response to V = I, and
     C^S + Gᵀ A⁻¹ G = C_free(σ). The open-circuit Lanczos then reuses the short
     factor: one factorisation instead of two, and no dense circuit rows in it.
-    Returns {"short": (ω², Φ), "open": (ω², Ψ), "C_free": C_free(σ), "X_u": X_u}.
+    Returns {"short": (ω², Φ), "open": (ω², Ψ), "C_free": C_free(σ), "X_u": X_u};
+    with ``loads`` (n_u, l) force vectors also "u_loads": (K^E − σM)⁻¹ loads at
+    V = 0 (the static short-circuit response, from the same factor).
     """
     solve = factorize_system(a, "short", sigma, solver)
     n_u, n = a.n_u, solve.n
@@ -311,6 +314,9 @@ def modes_short_open(a: Assembled, k: int, sigma: float, solver: str = "auto",
         return short_op(b) - Xu @ np.linalg.solve(Cf, Xu.T @ b)
 
     out = {"C_free": Cf, "X_u": Xu}
+    if loads is not None:
+        L = np.asarray(loads, dtype=float).reshape(n_u, -1)
+        out["u_loads"] = solve(np.vstack([L, np.zeros((n - n_u, L.shape[1]))]))[:n_u]
     for name, op in (("short", short_op), ("open", open_op)):
         L = spla.LinearOperator((n_u, n_u), matvec=op, dtype=float)
         lam, phi = spla.eigsh(a.K, k=k, M=a.M, sigma=sigma, OPinv=L, which="LM", tol=tol)
@@ -482,7 +488,10 @@ def cyclic_harmonic(a: Assembled, master_nodes: np.ndarray, slave_nodes: np.ndar
     sector. A Hermitian H = A + iB is solved in the real symmetric form
     [[A, −B], [B, A]] on (Re x, Im x): every eigenvalue appears twice (the cos
     and sin twins of the full structure), the circuit becomes two (Re V, Im V).
-    Returns an :class:`Assembled` usable by :func:`modes` and :func:`modes_short_open`.
+    Returns an :class:`Assembled` usable by :func:`modes` and :func:`modes_short_open`,
+    its ``T`` (complex, sector dofs × independent dofs) the map u = T x back to
+    the sector's dofs: a real-form vector (Re x, Im x) is the sector field
+    T (Re x + i Im x) of the harmonic (pipeline.piezo_cyclic).
     """
     from scipy.spatial import cKDTree
 
@@ -576,5 +585,5 @@ def cyclic_harmonic(a: Assembled, master_nodes: np.ndarray, slave_nodes: np.ndar
         g=np.concatenate([a.g, a.g + n_p]), h=np.concatenate([a.h, a.h + n_p]),
         i=np.concatenate([a.i, a.i + n_p]), P=sp.block_diag([P, P], format="csr"),
         h_region=np.concatenate([a.h_region, a.h_region]), n_circuits=2,
-        ubasis=ub, n_regions=a.n_regions,
+        ubasis=ub, n_regions=a.n_regions, T=T,
     )

@@ -57,3 +57,43 @@ class Progress:
         status = "failed" if exc_type else "done"
         lead = "\n" if self.tty else ""
         print(f"{lead}[{self.label}] {status} in {dt:.1f} s", file=self.stream, flush=True)
+
+
+class PeakMemory:
+    """Peak resident memory (GB) of this process and its children while the block runs.
+
+    A background thread samples the summed RSS of the process tree every
+    ``interval_s`` (psutil), so forked workers (pipeline.piezo_cyclic.fork_map)
+    are counted, which ``getrusage(RUSAGE_SELF)`` misses. Use as a context
+    manager; read :attr:`peak_gb` afterwards.
+    """
+
+    def __init__(self, interval_s: float = 0.1):
+        self.interval_s = interval_s
+        self.peak_gb = 0.0
+
+    def _sample(self) -> None:
+        import psutil
+
+        me = psutil.Process()
+        while not self._stop.is_set():
+            total = 0
+            for p in [me, *me.children(recursive=True)]:
+                try:
+                    total += p.memory_info().rss
+                except psutil.Error:
+                    pass
+            self.peak_gb = max(self.peak_gb, total / 1e9)
+            self._stop.wait(self.interval_s)
+
+    def __enter__(self) -> PeakMemory:
+        import threading
+
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self._stop.set()
+        self._thread.join()

@@ -1,21 +1,28 @@
-"""The piezo wheel on a coarse mesh (slow: ~4 min; `make convergence` or by hand)."""
+"""The piezo wheel end to end (pipeline.piezo.main) on coarse meshes.
+
+Two models: the cyclic sector solved harmonic by harmonic (the production
+path, h = 6, ~40 s) and the whole ring (h = 4, slow: ~4 min, `make test-slow`).
+"""
 
 import json
 
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.slow
 
-
-@pytest.fixture(scope="module")
-def summary(tmp_path_factory):
+@pytest.fixture(scope="module", params=[
+    pytest.param("cyclic"), pytest.param("full", marks=pytest.mark.slow)])
+def summary(request, tmp_path_factory):
     from pipeline import piezo
 
     d = tmp_path_factory.mktemp("pz")
     out = d / "piezo" / "coupling.npz"
-    piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=4.0, n_modes=40,
-               full_fe_points=3, figures=None)
+    if request.param == "cyclic":
+        piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=6.0, cyclic=True,
+                   modes_per_harmonic=5, full_fe_points=2, figures=None, workers=2)
+    else:
+        piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=4.0, n_modes=40,
+                   full_fe_points=3, figures=None)
     return json.loads((d / "piezo" / "summary.json").read_text())
 
 
