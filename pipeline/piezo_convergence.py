@@ -11,16 +11,23 @@ For each h the short- and open-circuit problems are solved (one factorisation,
 pipeline.piezo_fe.modes_short_open), by default on the cyclic sector of one
 patch pair reduced exactly to harmonic m for the (m,0) twins (15 identical
 sectors; pipeline.piezo_fe.cyclic_harmonic; 1/15 of the DOFs, so that the
-family can be refined to h = 0.71), with ``--full`` on the whole ring, and
+family can be refined to h = 0.5), with ``--full`` on the whole ring, and
 K² = (ω_D² − ω_E²)/ω_E² of (2,0) and (3,0) is recorded (twins averaged) with
-the short-circuit frequencies and the twin split. The production factor is the
-coarsest h from which each further refinement changes K² of both modes by
-less than 2 % (the criterion of the issue). From the three finest members the
-observed order p solves (K_1 − K_2)/(K_2 − K_3) = (h_1^p − h_2^p)/(h_2^p − h_3^p)
-(error model K(h) = K_0 + C h^p), and the Richardson extrapolation
+the short-circuit frequencies. The production factor is the coarsest h from
+which each further refinement changes K² of both modes by less than 2 % (the
+criterion of the issue); the stage (mk/piezo.mk, pipeline.piezo --cyclic)
+solves the very sector mesh of its member PIEZO_H. The observed order p solves
+(K_1 − K_2)/(K_2 − K_3) = (h_1^p − h_2^p)/(h_2^p − h_3^p) (error model
+K(h) = K_0 + C h^p) for the three finest members and for every triple of
+consecutive or ratio-2 members, with the Richardson extrapolation
 K_0 = K_3 + (K_3 − K_2)/((h_2/h_3)^p − 1) (Roache, Verification and Validation
-in Computational Science and Engineering, 1998, §5.4) is reported with each
-member's deviation from it (the remaining discretisation error).
+in Computational Science and Engineering, 1998, §5.4): when the triples
+disagree, no asymptotic order has been reached and K_0 is not an error bound.
+
+Independent check (:data:`GRADED`): the bonded-face edges are lines of a
+steel/PZT bimaterial corner with a singular strain and charge field; a mesh
+graded toward them (size ∝ distance) removes most of that error. Its members
+bound how far the production K² still is from the converged one.
 
 Output: a JSON table (``results/piezo/convergence.json``).
 """
@@ -72,7 +79,7 @@ def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
     return out
 
 
-SCALES = (2.83, 2.0, 1.41, 1.0, 0.71)  # ratio √2 (cyclic sector; the finest: 87k DOF, 2.9 GB)
+SCALES = (2.83, 2.0, 1.41, 1.0, 0.71, 0.5)  # ratio √2 (cyclic sector; the finest: 182k DOF, 6.8 GB)
 
 
 def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> dict:
@@ -107,12 +114,22 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
     return out
 
 
+#: independent check family: the same sizes, but the bonded-face edges graded over a wide
+#: zone, size = 1 mm·h at the edge growing at slope (bulk − edge)/zone = 0.4 (element size
+#: about 0.4 × the distance from the edge: a mesh graded toward an edge singularity,
+#: Szabó & Babuška, Finite Element Analysis, Wiley 1991), so that the singular steel/PZT
+#: corner field no longer limits the convergence of K²
+GRADED = {"mesh.edge_size_m": 0.001, "mesh.edge_zone_m": 0.0975}
+GRADED_SCALES = (2.0, 1.41)  # 157k and 242k sector dofs (5.5 GB); h = 1 needs > 12 GB
+
+
 def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
-         production_h: float | None = None) -> dict:
+         production_h: float | None = None, graded_scales=GRADED_SCALES) -> dict:
     """Run the refinement study and write ``output`` (JSON).
 
-    ``production_h``: also solve the full ring at this member (the stage's
-    PIEZO_H) and report its K² and deviation from the extrapolated value.
+    ``production_h``: the stage's member (PIEZO_H): its K² (the very mesh the
+    stage solves) and its deviation from the extrapolated value and from the
+    graded check family (:data:`GRADED`, members ``graded_scales``).
     """
     from geometry import patches as gp
     from geometry import wheel
@@ -132,13 +149,32 @@ def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=T
             flush=True)
     res = summarise(rows)
     if production_h is not None:
-        row = k2_at(wp, pz, ms, production_h)
-        row["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-        res["production_full_ring"] = row
+        # the stage (mk/piezo.mk, --cyclic) solves this very sector mesh: its K² is this row's
+        row = next((r for r in rows if abs(r["h_scale"] - production_h) < 1e-12), None)
+        if row is None:
+            row = k2_cyclic_at(wp, pz, ms, production_h) if cyclic else k2_at(wp, pz, ms,
+                                                                             production_h)
+        res["production"] = row
+        res["production_h_stage"] = production_h
         for key in ("K2_2_0", "K2_3_0"):
             if f"extrapolated_{key}" in res:
                 k0 = res[f"extrapolated_{key}"]
                 res[f"production_rel_dev_from_extrapolated_{key}"] = (row[key] - k0) / k0
+    if graded_scales and cyclic:
+        gms = {**ms, **GRADED}
+        grows = []
+        for h in sorted(graded_scales, reverse=True):
+            grows.append(k2_cyclic_at(wp, pz, gms, h))
+            grows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+            print(f"[piezo convergence] graded h = {h}: " + ", ".join(
+                f"{k} = {v:.5g}" for k, v in grows[-1].items() if k.startswith(("K2", "n_dof"))),
+                flush=True)
+        res["graded_check"] = {"sizes_changed": GRADED, **summarise(grows)}
+        if "production" in res:
+            for key in ("K2_2_0", "K2_3_0"):
+                kg = grows[-1][key]
+                res[f"production_rel_dev_from_graded_finest_{key}"] = (
+                    (res["production"][key] - kg) / kg)
     write_json(output, res,
                provenance([wheel_toml, piezo_toml, mesh_toml],
                                      {"scales": list(scales), "cyclic": cyclic}))
@@ -163,6 +199,21 @@ def summarise(rows: list[dict]) -> dict:
                 res[f"observed_order_{key}"] = p
                 res[f"extrapolated_{key}"] = k0
                 res[f"rel_dev_from_extrapolated_{key}"] = ((K - k0) / k0).tolist()
+            # every triple of consecutive members, and every ratio-2 triple (h, h/2, h/4
+            # within 2 %): the order is only meaningful if these agree
+            trip = {}
+            for i in range(len(K) - 2):
+                for j in range(i + 1, len(K) - 1):
+                    for m in range(j + 1, len(K)):
+                        hh = (h[i], h[j], h[m])
+                        consecutive = (j == i + 1 and m == j + 1)
+                        ratio2 = (abs(hh[0] / hh[1] - 2) < 0.04 and abs(hh[1] / hh[2] - 2) < 0.04)
+                        if consecutive or ratio2:
+                            pp, kk = richardson([K[i], K[j], K[m]], list(hh))
+                            trip[",".join(f"{x:g}" for x in hh)] = {
+                                "order": pp if math.isfinite(pp) else None,
+                                "extrapolated": kk if math.isfinite(pp) else None}
+            res[f"orders_by_triple_{key}"] = trip
     # production: the coarsest h from which every further refinement changes K² of both
     # modes by less than 2 % (None when the finest pair still differs by more)
     small = [all(abs(rows[i][k] - rows[i - 1][k]) / abs(rows[i][k]) < 0.02
@@ -190,9 +241,11 @@ def cli(argv: list[str] | None = None) -> dict:
                     help="solve the full ring instead of the cyclic sector (slow)")
     ap.add_argument("--production-h", type=float, default=None,
                     help="also solve the full ring at this member (PIEZO_H)")
+    ap.add_argument("--graded-scales", type=float, nargs="*", default=list(GRADED_SCALES),
+                    help="members of the edge-graded check family (none: skip)")
     a = ap.parse_args(argv)
     return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh, cyclic=not a.full,
-                production_h=a.production_h)
+                production_h=a.production_h, graded_scales=tuple(a.graded_scales))
 
 
 if __name__ == "__main__":

@@ -40,3 +40,19 @@ def test_summary_recovers_order_and_limit_of_a_power_law():
     # coarsest h from which every further step is < 2 % is h = 2.0
     assert res["rel_change_K2_2_0"] == pytest.approx([0.0291, 0.0227, 0.0174], abs=2e-4)
     assert res["production_h_scale"] == 2.0
+    # every consecutive triple of an exact power law gives the same order and limit
+    trip = res["orders_by_triple_K2_2_0"]
+    assert set(trip) == {"2.83,2.38,2", "2.38,2,1.68"}
+    for t in trip.values():
+        assert t["order"] == pytest.approx(p, rel=1e-6)
+        assert t["extrapolated"] == pytest.approx(K0, rel=1e-9)
+
+
+def test_summary_lists_ratio_two_triples_and_flags_no_order():
+    """Equal steps (no asymptotic order) give no order for that triple; ratio-2 triples appear."""
+    hs = (2.0, 1.41, 1.0, 0.71, 0.5)
+    K = (0.0070, 0.0069, 0.0068, 0.0067, 0.0066)  # equal steps: p → 0
+    rows = [{"h_scale": h, "K2_2_0": k, "K2_3_0": k} for h, k in zip(hs, K, strict=True)]
+    trip = summarise(rows)["orders_by_triple_K2_2_0"]
+    assert set(trip) == {"2,1.41,1", "1.41,1,0.71", "1,0.71,0.5", "2,1,0.5"}
+    assert trip["1,0.71,0.5"]["order"] is None or trip["1,0.71,0.5"]["order"] < 0.1
