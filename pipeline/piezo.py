@@ -249,7 +249,8 @@ def model_full(a: pf.Assembled, geo: dict, mesh, n_modes: int, sigma: float):
     ring = Ring(lam_s=lam_s, lam_o=lam_o, harmonic=np.full(len(lam_s), -1), j_open=j_open,
                 mac=mac, phi_c=phi_s[cdofs].T, Theta=Theta, CS=tp.clamped_capacitance(),
                 C_free=sol["C_free"], q_front=q["front"], q_back=q["back"], rho=rho,
-                h_res=h_res, f_complete_hz=float(f_s[-1]), samples=np.zeros((3, 0, 0, 0)))
+                h_res=h_res, f_complete_hz=float(f_s[-1]), samples=np.zeros((3, 0, 0, 0)),
+                n_dof_u=int(a.n_u))
 
     def full_fe(omega, Y):
         return full_fe_receptance(a, omega, Y, cdofs[0], cdofs[0])
@@ -605,15 +606,14 @@ def main(
     lam_r_cs = pf.reduced_open_omega2(lam_s, Theta, CS)
     rho, h_res = ring.rho, ring.h_res
     phi_c = ring.phi_c  # (n, 2)
-    n_copies = n_c if cyclic else 1
     summary: dict = {
         "model": "cyclic sector (exact harmonics)" if cyclic else "full ring",
-        "n_dof_u": int(a.n_u) * n_copies,
-        "n_dof_phi": int(a.Kpp.shape[0]) * n_copies,
-        "n_dof_u_solved": int(a.n_u),
+        "n_dof_u": int(ring.n_dof_u),  # of the whole ring
+        "n_dof_phi": int(a.Kpp.shape[0]) * (n_c if cyclic else 1),  # φ lies inside the patches
+        "n_dof_u_solved": int(a.n_u),  # per eigenproblem (real form: twice that)
         "n_circuits": n_c,
         "h_scale": h_scale,
-        "n_modes": n_modes,
+        "n_modes": len(lam_s),  # retained (cyclic: complete below f_complete_hz)
         "d31_source": pz["material.d31_source"],
         "f_max_computed_hz": float(f_s[-1]),
         "f_complete_hz": ring.f_complete_hz,
@@ -805,7 +805,8 @@ def main(
     params_used = {
         "cyclic": cyclic,
         "h_scale": h_scale,
-        "n_modes": n_modes,
+        "n_modes": None if cyclic else n_modes,
+        "modes_per_harmonic": modes_per_harmonic if cyclic else None,
         "fmax_K_hz": fmax_K_hz,
         "d31_source": pz["material.d31_source"],
         "full_fe_points": full_fe_points,
@@ -885,7 +886,9 @@ def main(
                 "n_dof_u_solved": int(a.n_u),
                 "model": summary["model"],
                 "h_scale": h_scale,
-                "n_modes": n_modes,
+                "n_modes": len(lam_s),
+                "modes_per_harmonic": modes_per_harmonic if cyclic else None,
+                "workers": workers if cyclic else 1,
                 "solver": "pardiso (pipeline.linalg auto)",
                 "load_average_1min": __import__("os").getloadavg()[0],
             },

@@ -71,6 +71,7 @@ class Ring:
     h_res: float             # residual flexibility at the contact, X2 (m/N)
     f_complete_hz: float     # every mode below this frequency is included
     samples: np.ndarray = field(repr=False)  # (3, p, 3N, n) cylindrical section samples
+    n_dof_u: int = 0         # displacement dofs of the whole ring
 
 
 def n_sectors(geo: dict) -> int:
@@ -202,7 +203,7 @@ def solve_harmonic(a: pf.Assembled, geo: dict, k: int, n_modes: int, sigma: floa
     uf = sol["u_loads"]
     Jv = np.vstack([-v_o[nx:], v_o[:nx]])  # i z_o in real form
     return {
-        "k": k, "real": real, "lam_s": lam_s, "lam_o": lam_o,
+        "k": k, "real": real, "lam_s": lam_s, "lam_o": lam_o, "n_indep": nx,
         "theta": th[0] + 1j * th[1], "q_front": q_side["front"], "q_back": q_side["back"],
         "contact": ph_c * (Rc @ W[cd])[[1, 2]],
         "samples": None if sampler is None else sampler.cylindrical(W),
@@ -334,6 +335,7 @@ def ring_from_sector(a: pf.Assembled, geo: dict, n_elastic: int, sigma: float,
         CS=pf.TwoPort.of(a).clamped_capacitance()[0, 0] * np.eye(N), C_free=C_free,
         q_front=stack("q_front", N), q_back=stack("q_back", N), rho=rho, h_res=h_res,
         f_complete_hz=math.sqrt(max(lam_cut, 0.0)) / TWO_PI, samples=samples,
+        n_dof_u=N * sols[0]["n_indep"],  # the N copies of the sector less their shared planes
     )
 
 
