@@ -97,12 +97,13 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
     geo, _, a, _ = piezo.build_model(wp, pz, ms, h_scale, sector=True)
     n = int(pz["patches.count_per_side"])
     sigma = -(TWO_PI * 20.0) ** 2
-    out = {"h_scale": h_scale, "n_dof_u": int(a.n_u) * n, "n_dof_phi": int(a.Kpp.shape[0]) * n,
+    out = {"h_scale": h_scale, "n_dof_phi": int(a.Kpp.shape[0]) * n,
            "n_dof_u_sector": int(a.n_u), "model": "cyclic sector"}
     out.update({f"size_{k}_m": v for k, v in geo["sizes"].items() if k != "rim_zone"})
     for m, nn in piezo.TARGETS:
         ac = pf.cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
                                 geo["sector_angle"], m)
+        out["n_dof_u"] = n * ac.T.shape[1]  # the whole ring's (copies less shared planes)
         sol = pf.modes_short_open(ac, k, sigma)
         f_s = np.sqrt(sol["short"][0][:2]) / TWO_PI
         f_o = np.sqrt(sol["open"][0][:2]) / TWO_PI
