@@ -21,8 +21,10 @@ solves the very sector mesh of its member PIEZO_H. The observed order p solves
 K(h) = K_0 + C h^p) for the three finest members and for every triple of
 consecutive or ratio-2 members, with the Richardson extrapolation
 K_0 = K_3 + (K_3 − K_2)/((h_2/h_3)^p − 1) (Roache, Verification and Validation
-in Computational Science and Engineering, 1998, §5.4): when the triples
-disagree, no asymptotic order has been reached and K_0 is not an error bound.
+in Computational Science and Engineering, 1998, §5.4). ``asymptotic_*`` is
+true only if the finest triple's order is at least 0.5 and within 25 % of the
+next coarser triple's; otherwise no asymptotic order has been reached and no
+extrapolated value (which would be no error estimate) is written.
 
 Independent check (:data:`GRADED`): the bonded-face edges are lines of a
 steel/PZT bimaterial corner with a singular strain and charge field; a mesh
@@ -196,8 +198,15 @@ def summarise(rows: list[dict]) -> dict:
         res[f"finest_two_rel_diff_{key}"] = float(rel[-1])
         if len(K) >= 3:
             p, k0 = richardson(K.tolist(), h)
+            p_prev = richardson(K[:-1].tolist(), h[:-1])[0] if len(K) >= 4 else p
+            # asymptotic only if the finest triple's order is credible (≥ 0.5) and agrees
+            # with the next coarser triple's within 25 %; else K0 is no error estimate
+            asym = bool(math.isfinite(p) and math.isfinite(p_prev) and p >= 0.5
+                        and abs(p - p_prev) <= 0.25 * p)
+            res[f"asymptotic_{key}"] = asym
             if math.isfinite(p):
                 res[f"observed_order_{key}"] = p
+            if asym:
                 res[f"extrapolated_{key}"] = k0
                 res[f"rel_dev_from_extrapolated_{key}"] = ((K - k0) / k0).tolist()
             # every triple of consecutive members, and every ratio-2 triple (h, h/2, h/4

@@ -56,3 +56,14 @@ def test_summary_lists_ratio_two_triples_and_flags_no_order():
     trip = summarise(rows)["orders_by_triple_K2_2_0"]
     assert set(trip) == {"2,1.41,1", "1.41,1,0.71", "1,0.71,0.5", "2,1,0.5"}
     assert trip["1,0.71,0.5"]["order"] is None or trip["1,0.71,0.5"]["order"] < 0.1
+    res = summarise(rows)
+    assert res["asymptotic_K2_2_0"] is False and "extrapolated_K2_2_0" not in res
+
+
+def test_power_law_is_flagged_asymptotic():
+    hs = (2.0, 1.41, 1.0, 0.71)
+    rows = [{"h_scale": h, "K2_2_0": 0.006 + 1e-4 * h**2, "K2_3_0": 0.007 + 1e-4 * h**2}
+            for h in hs]
+    res = summarise(rows)
+    assert res["asymptotic_K2_2_0"] is True
+    assert res["extrapolated_K2_2_0"] == pytest.approx(0.006, rel=1e-9)
