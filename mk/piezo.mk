@@ -39,7 +39,7 @@ $(R)/bench/piezo.json: $(PIEZO_DEPS) | $(ENV) ## piezo: wall time and peak memor
 
 # make convergence: K^2 of (2,0), (3,0) under mesh refinement (family h = 2.83 ... 0.5 of
 # params/piezo_mesh.toml, solved exactly on the cyclic sector of one patch pair)
-$(R)/piezo/convergence.json: $(PIEZO_DEPS) | $(ENV) ## piezo: K^2 under mesh refinement
+$(R)/piezo/convergence.json: pipeline/piezo_convergence.py $(PIEZO_DEPS) | $(ENV) ## piezo: K^2 under mesh refinement
 	nice $(PY) -m pipeline.piezo_convergence geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml \
 	  --production-h $(PIEZO_H) -o $@
 
