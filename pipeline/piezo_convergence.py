@@ -195,7 +195,8 @@ def summarise(rows: list[dict]) -> dict:
         K = np.array([r[key] for r in rows])
         rel = np.abs(np.diff(K)) / np.abs(K[1:])
         res[f"rel_change_{key}"] = rel.tolist()
-        res[f"finest_two_rel_diff_{key}"] = float(rel[-1])
+        if rel.size:
+            res[f"finest_two_rel_diff_{key}"] = float(rel[-1])
         if len(K) >= 3:
             p, k0 = richardson(K.tolist(), h)
             p_prev = richardson(K[:-1].tolist(), h[:-1])[0] if len(K) >= 4 else p

@@ -67,3 +67,9 @@ def test_power_law_is_flagged_asymptotic():
     res = summarise(rows)
     assert res["asymptotic_K2_2_0"] is True
     assert res["extrapolated_K2_2_0"] == pytest.approx(0.006, rel=1e-9)
+
+
+def test_a_single_member_gives_its_value_and_no_trend():
+    res = summarise([{"h_scale": 1.0, "K2_2_0": 0.0064, "K2_3_0": 0.0075}])
+    assert res["rel_change_K2_2_0"] == [] and "finest_two_rel_diff_K2_2_0" not in res
+    assert res["production_h_scale"] is None
