@@ -241,11 +241,12 @@ def model_full(a: pf.Assembled, geo: dict, mesh, n_modes: int, sigma: float):
     q = {s_: np.zeros((len(lam_s), n_c)) for s_ in ("front", "back")}
     for r, p in enumerate(geo["patches"]):
         q[p.side][:, circuit[p.index]] += qreg[:, r]
-    # residual terms (pipeline.piezo_fe.TwoPort.force_residuals), u_f from the same factor
+    # residual terms of the truncated modes (pipeline.piezo_fe.truncation_residuals), u_f
+    # from the same factor as the modes
     u_f = sol["u_loads"][:, 0]
-    pf_ = phi_s.T @ e2
-    rho = a.P.T @ tp.hot_charges(u_f[:, None])[:, 0] - Theta.T @ (pf_ / (lam_s - sigma))
-    h_res = float(e2 @ u_f - np.sum(pf_ * pf_ / (lam_s - sigma)))
+    rho, h_res = pf.truncation_residuals(a.P.T @ tp.hot_charges(u_f[:, None])[:, 0],
+                                         float(e2 @ u_f), Theta, phi_s.T @ e2, phi_s.T @ e2,
+                                         lam_s, sigma)
     ring = Ring(lam_s=lam_s, lam_o=lam_o, harmonic=np.full(len(lam_s), -1), j_open=j_open,
                 mac=mac, phi_c=phi_s[cdofs].T, Theta=Theta, CS=tp.clamped_capacitance(),
                 C_free=sol["C_free"], q_front=q["front"], q_back=q["back"], rho=rho,

@@ -322,9 +322,7 @@ def ring_from_sector(a: pf.Assembled, geo: dict, n_elastic: int, sigma: float,
         return np.array([r[key] for r in keep]).reshape(n, width)
 
     phi_c, Theta = stack("contact", 2), stack("theta", N)
-    # residual terms of the truncated modes (as pipeline.piezo_fe.TwoPort.force_residuals)
-    rho = Q - Theta.T @ (phi_c[:, 0] / (lam - sigma))
-    h_res = float(u_c - np.sum(phi_c[:, 0] ** 2 / (lam - sigma)))
+    rho, h_res = pf.truncation_residuals(Q, u_c, Theta, phi_c[:, 0], phi_c[:, 0], lam, sigma)
     samples = (np.stack([r["samples"] for r in keep], axis=-1) if sampler is not None
                else np.zeros((3, 0, 3 * N, n)))
     return Ring(

@@ -382,28 +382,6 @@ class TwoPort:
         C = Cf - Theta.T @ (Theta / (omega2 - sigma)[:, None])
         return 0.5 * (C + C.T)
 
-    def force_residuals(self, f: np.ndarray, out: np.ndarray, omega2: np.ndarray, phi: np.ndarray,
-                        sigma: float, solver: str = "auto") -> tuple[np.ndarray, float]:
-        """Return the static residuals of the truncated modes for a unit force vector ``f``.
-
-        Returns (ρ (c,), h_res): ρ = Q_f − Σ_ret θ_i (φ_iᵀf)/(ω_i² − σ), the
-        circuit charges at V = 0 due to the truncated modes' static response,
-        and h_res = outᵀ u_f − Σ_ret (outᵀφ_i)(φ_iᵀ f)/(ω_i² − σ), the residual
-        flexibility of the output (m/N), with u_f = (K^E − σM)⁻¹ f.
-        """
-        a = self.a
-        solve = factorize_system(a, "short", sigma, solver)
-        b = np.zeros(solve.n)
-        b[: a.n_u] = f
-        u_f = solve(b)[: a.n_u]
-        Q_f = a.P.T @ self.hot_charges(u_f[:, None])[:, 0]
-        pf_ = phi.T @ f
-        po = phi.T @ out
-        Theta = self.theta(phi)
-        rho = Q_f - Theta.T @ (pf_ / (omega2 - sigma))
-        h_res = float(out @ u_f - np.sum(po * pf_ / (omega2 - sigma)))
-        return rho, h_res
-
     def hot_charges(self, u: np.ndarray) -> np.ndarray:
         """Return the nodal charges on the hot dofs at V = 0 for displacements u (n_u, k).
 
@@ -427,6 +405,19 @@ class TwoPort:
         return (R @ q).T
 
 
+def truncation_residuals(Q_f: np.ndarray, u_out: float, Theta: np.ndarray, phi_f: np.ndarray,
+                         phi_out: np.ndarray, omega2: np.ndarray, sigma: float):
+    """Return (ρ, h_res): the static parts of a force response that the retained modes miss.
+
+    From the exact static short-circuit response to the force (circuit
+    charges Q_f, output displacement u_out, at the shift σ): ρ = Q_f −
+    Σ_ret θ_i φ_f,i/(ω_i² − σ), h_res = u_out − Σ_ret φ_out,i φ_f,i/(ω_i² − σ)
+    (residual flexibility, Craig-Bampton-like static correction).
+    """
+    w = phi_f / (omega2 - sigma)
+    return Q_f - Theta.T @ w, float(u_out - np.sum(phi_out * w))
+
+
 def reduced_open_omega2(omega2_short: np.ndarray, Theta: np.ndarray, CS: np.ndarray) -> np.ndarray:
     """Return eig(Ω² + Θ (C^S)⁻¹ Θᵀ): open-circuit ω² of the reduced model (3), ascending."""
     H = np.diag(omega2_short) + Theta @ np.linalg.solve(CS, Theta.T)
@@ -439,7 +430,7 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
                        h_res: float = 0.0) -> np.ndarray:
     """Return the receptance u_out/f_in (m/N) of the reduced model (3) with shunts.
 
-    With the static residuals of the truncated modes (``TwoPort.force_residuals``,
+    With the static residuals of the truncated modes (:func:`truncation_residuals`,
     point receptance: in = out) the model reads
 
         (Ω² − ω² + D) q − Θ V = φ_in f,
