@@ -7,8 +7,8 @@
 # params/piezo_mesh.toml (every size times PIEZO_H; production value from
 # `make convergence`: from PIEZO_H on, each refinement changes K^2 by < 2 %).
 # The stage solves the cyclic sector of one patch pair harmonic by harmonic
-# (--cyclic, pipeline/piezo_cyclic.py: exact for the 15 identical pairs), the very
-# mesh of the convergence study's member PIEZO_H.
+# (pipeline/piezo_cyclic.py: exact for the 15 identical pairs; --full-ring for the
+# whole ring), the very mesh of the convergence study's member PIEZO_H.
 
 PIEZO_H     ?= 1.0
 PIEZO_MODES ?= 5
@@ -24,7 +24,7 @@ PIEZO_OUT   := $(R)/piezo/coupling.npz $(R)/piezo/response.npz $(R)/piezo/tables
 
 $(PIEZO_OUT) $(PIEZO_FIGS) &: $(PIEZO_DEPS) | $(ENV) ## piezo wheel: K^2, C^S, Theta, Table 7/8, Figs 7, 8, 12
 	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml -o $(R)/piezo/coupling.npz \
-	  --h-scale $(PIEZO_H) --cyclic --modes-per-harmonic $(PIEZO_MODES) \
+	  --h-scale $(PIEZO_H) --modes-per-harmonic $(PIEZO_MODES) \
 	  --full-fe-points $(PIEZO_FULL_FE_POINTS) --figures $(FIG)
 
 piezo: $(R)/piezo/summary.json ## the piezo stage (alias)
@@ -33,7 +33,7 @@ piezo: $(R)/piezo/summary.json ## the piezo stage (alias)
 # make bench: short + open eigenproblems at the production mesh (wall time, peak RSS)
 $(R)/bench/piezo.json: $(PIEZO_DEPS) | $(ENV) ## piezo: wall time and peak memory of the short + open solves
 	nice $(PY) -m pipeline.piezo geometry/wheel.toml params/piezo.toml --mesh params/piezo_mesh.toml \
-	  -o $(R)/bench/piezo_run/piezo/coupling.npz --h-scale $(PIEZO_H) --cyclic \
+	  -o $(R)/bench/piezo_run/piezo/coupling.npz --h-scale $(PIEZO_H) \
 	  --modes-per-harmonic $(PIEZO_MODES) --full-fe-points 0 --figures $(R)/bench/piezo_run/figures \
 	  --bench $@
 

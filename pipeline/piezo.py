@@ -539,7 +539,7 @@ def main(
     wheel_toml: str | Path,
     piezo_toml: str | Path,
     output: str | Path,
-    h_scale: float = 2.0,
+    h_scale: float = 1.0,
     n_modes: int = 45,
     fmax_K_hz: float = 3000.0,
     d31_source: str | None = None,
@@ -547,7 +547,7 @@ def main(
     figures: str | Path | None = "results/figures",
     bench: str | Path | None = None,
     mesh_toml: str | Path = MESH_TOML,
-    cyclic: bool = False,
+    cyclic: bool = True,
     modes_per_harmonic: int = 5,
     workers: int = 2,
 ) -> dict:
@@ -907,18 +907,18 @@ def cli(argv: list[str] | None = None) -> dict:
     ap.add_argument("piezo", help="params/piezo.toml")
     ap.add_argument("-o", "--output", required=True, help="results/piezo/coupling.npz")
     ap.add_argument(
-        "--h-scale", type=float, default=2.0,
+        "--h-scale", type=float, default=1.0,
         help="member of the mesh-size family: factor on every size of --mesh",
     )
     ap.add_argument("--mesh", default=str(MESH_TOML), help="params/piezo_mesh.toml (h = 1 sizes)")
+    ap.add_argument("--full-ring", action="store_true",
+                    help="solve the whole ring instead of the cyclic sector (same answers, slower)")
     ap.add_argument("--modes", type=int, default=45,
-                    help="number of modes per condition (full ring)")
-    ap.add_argument("--cyclic", action="store_true",
-                    help="solve the sector of one patch pair harmonic by harmonic (exact)")
+                    help="number of modes per condition (--full-ring)")
     ap.add_argument("--modes-per-harmonic", type=int, default=5,
-                    help="elastic modes per cyclic harmonic and condition (--cyclic)")
+                    help="elastic modes per cyclic harmonic and condition")
     ap.add_argument("--workers", type=int, default=2,
-                    help="cyclic harmonics solved at a time in forked processes (--cyclic)")
+                    help="cyclic harmonics solved at a time in forked processes")
     ap.add_argument("--d31", choices=("paper", "dataset"), default=None, help="override d31_source")
     ap.add_argument(
         "--full-fe-points", type=int, default=5, help="full-FE frequencies per mode (0: skip)"
@@ -940,7 +940,7 @@ def cli(argv: list[str] | None = None) -> dict:
         figures=a.figures,
         bench=a.bench,
         mesh_toml=a.mesh,
-        cyclic=a.cyclic,
+        cyclic=not a.full_ring,
         modes_per_harmonic=a.modes_per_harmonic,
         workers=a.workers,
     )

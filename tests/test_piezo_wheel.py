@@ -22,7 +22,7 @@ def summary(request, tmp_path_factory):
                    modes_per_harmonic=5, full_fe_points=2, figures=None, workers=2)
     else:
         piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=4.0, n_modes=40,
-                   full_fe_points=3, figures=None)
+                   full_fe_points=3, figures=None, cyclic=False)
     return json.loads((d / "piezo" / "summary.json").read_text())
 
 
