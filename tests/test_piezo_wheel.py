@@ -1,7 +1,7 @@
 """The piezo wheel end to end (pipeline.piezo.main) on coarse meshes.
 
 Two models: the cyclic sector solved harmonic by harmonic (the production
-path, h = 6, ~40 s) and the whole ring (h = 4, slow: ~4 min, `make test-slow`).
+path, h = 6, ~40 s) and the whole ring (h = 4, slow: ~1 min, `make test-slow`).
 """
 
 import json
