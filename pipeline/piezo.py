@@ -247,7 +247,7 @@ def model_full(a: pf.Assembled, geo: dict, mesh, n_modes: int, sigma: float):
     rho, h_res = pf.truncation_residuals(a.P.T @ tp.hot_charges(u_f[:, None])[:, 0],
                                          float(e2 @ u_f), Theta, phi_s.T @ e2, phi_s.T @ e2,
                                          lam_s, sigma)
-    ring = Ring(lam_s=lam_s, lam_o=lam_o, harmonic=np.full(len(lam_s), -1), j_open=j_open,
+    ring = Ring(lam_s=lam_s, lam_o=lam_o, j_open=j_open,
                 mac=mac, phi_c=phi_s[cdofs].T, Theta=Theta, CS=tp.clamped_capacitance(),
                 C_free=sol["C_free"], q_front=q["front"], q_back=q["back"], rho=rho,
                 h_res=h_res, f_complete_hz=float(f_s[-1]), samples=np.zeros((3, 0, 0, 0)),

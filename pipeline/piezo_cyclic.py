@@ -58,7 +58,6 @@ class Ring:
 
     lam_s: np.ndarray        # (n,) short-circuit ω² (rad/s)²
     lam_o: np.ndarray        # (n_o,) open-circuit ω², ascending
-    harmonic: np.ndarray     # (n,) cyclic harmonic k of each short-circuit mode
     j_open: np.ndarray       # (n,) index in lam_o of each mode's open-circuit partner
     mac: np.ndarray          # (n,) MAC of that pairing (twin plane)
     phi_c: np.ndarray        # (n, 2) modal displacement at the contact, X2 and X3 (kg^-1/2)
@@ -327,7 +326,6 @@ def ring_from_sector(a: pf.Assembled, geo: dict, n_elastic: int, sigma: float,
                else np.zeros((3, 0, 3 * N, n)))
     return Ring(
         lam_s=lam, lam_o=np.array([o[0] for o in opens]),
-        harmonic=np.array([r["k"] for r in keep]),
         j_open=np.array([open_index[r["open"]] for r in keep]),
         mac=np.array([r["mac"] for r in keep]), phi_c=phi_c, Theta=Theta,
         CS=pf.TwoPort.of(a).clamped_capacitance()[0, 0] * np.eye(N), C_free=C_free,
