@@ -6,7 +6,7 @@
 
 SHELL := /bin/bash
 # No .DELETE_ON_ERROR: every stage validates its inputs and computes everything
-# before it writes, and writes each file atomically (pipeline.io: a temporary file
+# before it writes, and writes each file atomically (pipeline.core.io: a temporary file
 # in the same folder, then os.replace), so a failed or interrupted recipe cannot
 # leave a half-written file, and deleting the outputs of a failed group would only
 # destroy the previous good results. For the same reason every result is precious:
@@ -22,10 +22,20 @@ R      := results
 FIG    := $(R)/figures
 
 # Modules every stage imports.
-COMMON := pipeline/__init__.py pipeline/io.py pipeline/params.py pipeline/errors.py \
-          pipeline/cli.py pipeline/progress.py pipeline/contracts.py pipeline/materials.py \
-          pipeline/parallel.py pipeline/linalg.py \
+COMMON := pipeline/__init__.py pipeline/core/io.py pipeline/core/params.py pipeline/core/errors.py \
+          pipeline/core/cli.py pipeline/core/progress.py pipeline/core/contracts.py pipeline/core/materials.py \
+          pipeline/core/parallel.py pipeline/core/linalg.py \
           params/materials.toml
+
+# Prerequisites derived from the imports: SRC.<stage>.<action> lists the source files the
+# command `python -m pipeline <stage> <action>` runs (pipeline/core/deps.py). Regenerated
+# on every invocation (a fraction of a second, standard library only); rewritten only when
+# an import changed.
+DEPS_MK := $(R)/.make/deps.mk
+$(if $(shell $(PYTHON) -m pipeline.core.deps $(DEPS_MK) || echo fail),$(error pipeline/core/deps.py failed))
+include $(DEPS_MK)
+# the command every stage rule calls
+PIPE := $(PY) -m pipeline
 
 # Each mk/*.mk adds its final files to these (GROUPED: the members of grouped rules).
 GROUPED       :=

@@ -3,7 +3,7 @@
 Layout card
 -----------
 ``count_per_side`` patches (15, odd: paper §3) on each flat rim face, evenly
-spaced in the cylindrical angle θ of pipeline.contracts (θ from the contact
+spaced in the cylindrical angle θ of pipeline.core.contracts (θ from the contact
 point, direction +3, toward +1): patch k (k = 0..N−1) is centred at
 θ_k = angular_offset + 2πk/N on both faces. Each patch is an annular sector
 bonded on the face:
@@ -32,7 +32,7 @@ edges of each bonded face are lines of a steel/PZT bimaterial corner, where the
 strain and the charge density concentrate (singular field); they get the
 finest size.
 
-Physical groups (pipeline.contracts: the names are the contract): ``wheel``
+Physical groups (pipeline.core.contracts: the names are the contract): ``wheel``
 (volume), ``patch_kk_front``/``patch_kk_back`` (volumes), the electrodes
 above (surfaces), ``contact`` (point) and the wheel surfaces named by
 :func:`geometry.wheel.name_surfaces`.
@@ -47,9 +47,9 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.errors import ParameterError
-from pipeline.params import Spec
-from pipeline.params import load as load_params
+from pipeline.core.errors import ParameterError
+from pipeline.core.params import Spec
+from pipeline.core.params import load as load_params
 
 SIDES = ("front", "back")
 FACE = {"front": "rim_face_field", "back": "rim_face_flange"}

@@ -20,7 +20,7 @@ shape parameters calibrated, see that file). The section is cut by two
 horizontal lines through the tangent points where the fillets meet the
 straight web, giving the physical groups ``head``, ``web`` and ``foot``
 (paper Fig 1), which are the contract between this file and
-``pipeline/section.py`` / ``pipeline/track.py``.
+``pipeline/track/section.py`` / ``pipeline/track/stage.py``.
 
 Functions
 ---------
@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.errors import ParameterError
-from pipeline.params import Spec
-from pipeline.params import load as _load
+from pipeline.core.errors import ParameterError
+from pipeline.core.params import Spec
+from pipeline.core.params import load as _load
 
 PROFILE = Path(__file__).resolve().parent / "rail_uic60.toml"
 REGIONS = ("head", "web", "foot")

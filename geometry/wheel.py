@@ -5,7 +5,7 @@ Geometry card
 The wheel is a solid of revolution. Its meridional section lives in the plane
 (r, y): ``r`` the radius from the axle axis (m), ``y`` the axial coordinate (m),
 ``y = 0`` in the plane of the nominal rolling circle (radius r0), ``+y`` toward
-the field side, the flange on the ``-y`` side (frame of ``pipeline/contracts.py``).
+the field side, the flange on the ``-y`` side (frame of ``pipeline/core/contracts.py``).
 The section outline, traversed once, is (names are the gmsh physical groups):
 
 ==================  ========================================================
@@ -97,8 +97,8 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.errors import ParameterError
-from pipeline.params import Spec, load
+from pipeline.core.errors import ParameterError
+from pipeline.core.params import Spec, load
 
 GEOMETRY = Path(__file__).resolve().parent / "wheel.toml"
 
@@ -751,7 +751,7 @@ def set_mesh_sizes(p: Mapping[str, Any], dim: int, scale: float = 1.0,
 
 
 def _mesh_and_write(gmsh, dim: int, order: int, out_msh: str | Path) -> dict[str, int]:
-    from pipeline.io import atomic_path
+    from pipeline.core.io import atomic_path
 
     gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
     gmsh.option.setNumber("Mesh.Binary", 0)

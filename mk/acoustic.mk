@@ -7,7 +7,7 @@
 # Figs 14b, 15. Shunt scenarios use the same `run` command (mk/scenarios.mk).
 # Fig 20 compares the baseline with the multimode RL scenario (paper §4.2).
 
-ACOUSTIC_DEPS  := pipeline/acoustic.py pipeline/bands.py params/acoustic.toml $(COMMON)
+ACOUSTIC_DEPS  := pipeline/acoustic/stage.py pipeline/acoustic/bands.py params/acoustic.toml $(COMMON)
 ACOUSTIC_MODES := $(R)/modal/modes.npz
 ACOUSTIC_RESP  := $(R)/squeal/baseline/response.npz
 FIG20_CASE     ?= case4_rl_multi
@@ -18,12 +18,12 @@ acoustic: $(R)/paper_case/acoustic/summary.json $(R)/acoustic/summary.json ## ba
 
 # make bench: 51 x 51 maps on both planes at both times, and the spectrum at the 1 m point
 $(R)/bench/acoustic.json: $(ACOUSTIC_MODES) $(ACOUSTIC_RESP) $(ACOUSTIC_DEPS) | $(ENV) ## acoustic: map and spectrum wall times
-	$(PY) -m pipeline.acoustic bench --modes $(ACOUSTIC_MODES) --response $(ACOUSTIC_RESP) \
+	$(PY) -m pipeline.acoustic.stage bench --modes $(ACOUSTIC_MODES) --response $(ACOUSTIC_RESP) \
 	  --params params/acoustic.toml --out $@
 
 # make convergence: on-axis piston error against panel size (observed order)
 $(R)/acoustic/convergence.json: $(ACOUSTIC_DEPS) | $(ENV) ## acoustic: piston error vs panel size, observed order
-	nice $(PY) -m pipeline.acoustic convergence --out $@
+	nice $(PY) -m pipeline.acoustic.stage convergence --out $@
 
 BENCH_TARGETS += $(R)/bench/acoustic.json
 CONV_TARGETS  += $(R)/acoustic/convergence.json

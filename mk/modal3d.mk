@@ -12,7 +12,7 @@ BENCH3D_H     ?= 0.02
 # ~10 GB (DESIGN.md §7), too much beside the other jobs on this shared machine
 # (an out-of-memory kill happened here); PARDISO is timed on both meshes.
 BENCH3D_SUPERLU_H ?= 0.03
-MODAL3D_DEPS  := pipeline/modal3d.py pipeline/linalg.py pipeline/forms.py pipeline/modal.py $(COMMON)
+MODAL3D_DEPS  := pipeline/modal/solid3d.py pipeline/core/linalg.py pipeline/core/forms.py pipeline/modal/axisym.py $(COMMON)
 MODAL3D_GEOM  := geometry/wheel.toml geometry/wheel.py geometry/__init__.py
 MODAL3D_OUT   := $(R)/modal/modes_3d.npz $(R)/modal/modes_3d_clamped.npz $(R)/modal/modes_3d.vtu \
                  $(R)/modal/compare_axisym_3d.json $(R)/modal3d/summary.json
@@ -20,7 +20,7 @@ MODAL3D_OUT   := $(R)/modal/modes_3d.npz $(R)/modal/modes_3d_clamped.npz $(R)/mo
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(MODAL3D_OUT)
 $(MODAL3D_OUT) &: $(R)/mesh/wheel_solid.msh $(R)/mesh/wheel_section.msh $(MODAL3D_DEPS) | $(ENV)
-	nice $(PY) -m pipeline.modal3d --mesh $(R)/mesh/wheel_solid.msh \
+	nice $(PY) -m pipeline.modal.solid3d --mesh $(R)/mesh/wheel_solid.msh \
 	  --section $(R)/mesh/wheel_section.msh --npz $(R)/modal/modes_3d.npz \
 	  --vtu $(R)/modal/modes_3d.vtu --json $(R)/modal/compare_axisym_3d.json
 
@@ -32,13 +32,13 @@ modal3d: $(MODAL3D_OUT) ## 3D free/clamped wheel modes to 6 kHz, ParaView file, 
 # the production mesh, 616k DOF; 6 min and 8.6 GB measured). Meshes are built in a temp dir.
 CONV3D_SIZES ?= 0.056 0.0441 0.035
 $(R)/modal/convergence_3d.json: $(MODAL3D_GEOM) $(R)/mesh/wheel_section.msh $(MODAL3D_DEPS) | $(ENV) ## modal3d: 3D h-convergence study
-	nice $(PY) -m pipeline.modal3d converge --geometry geometry/wheel.toml \
+	nice $(PY) -m pipeline.modal.solid3d converge --geometry geometry/wheel.toml \
 	  --sizes $(CONV3D_SIZES) --section $(R)/mesh/wheel_section.msh --out $@
 
 # Timings and peak memory: axisymmetric wheelset, 3D wheel with PARDISO and SuperLU
-BENCH_MODAL_DEPS := $(MODAL3D_GEOM) $(R)/mesh/wheelset_section.msh pipeline/bench_modal.py $(MODAL3D_DEPS)
+BENCH_MODAL_DEPS := $(MODAL3D_GEOM) $(R)/mesh/wheelset_section.msh pipeline/modal/bench.py $(MODAL3D_DEPS)
 $(R)/bench/modal.json: $(BENCH_MODAL_DEPS) | $(ENV) ## modal: wall time and peak memory, PARDISO vs SuperLU
-	nice $(PY) -m pipeline.bench_modal --geometry geometry/wheel.toml \
+	nice $(PY) -m pipeline.modal.bench --geometry geometry/wheel.toml \
 	  --wheelset-section $(R)/mesh/wheelset_section.msh --h $(BENCH3D_H) \
 	  --superlu-h $(BENCH3D_SUPERLU_H) --out $@
 

@@ -1,4 +1,4 @@
-# Squeal regimes (pipeline/regimes.py): the linearised squeal system over the
+# Squeal regimes (pipeline/squeal/regimes.py): the linearised squeal system over the
 # friction slope at Table 1's state x the lateral rail model (head roll, bending
 # only, rigid) x the shunt state (none; each scenario by the paper's added damping
 # and with its circuits as states). Which root grows fastest, who leads it (wheel or
@@ -10,8 +10,8 @@ REGIMES_SCEN := case1_rl_2_0 case2_rl_3_0 case3_r_2_0 case4_rl_multi
 REGIMES_IN   := $(R)/modal/modes.npz $(R)/track/statespace.npz params/curving.toml \
                 params/paper_case.toml $(REGIMES_SCEN:%=$(R)/scenarios/%.json) \
                 $(REGIMES_SCEN:%=$(R)/coupled/%/wheel_ss.npz)
-REGIMES_DEPS := pipeline/regimes.py pipeline/squeal.py pipeline/contact.py \
-                pipeline/operating_point.py $(COMMON)
+REGIMES_DEPS := pipeline/squeal/regimes.py pipeline/squeal/stage.py pipeline/squeal/contact.py \
+                pipeline/squeal/operating_point.py $(COMMON)
 REGIMES_ARGS := --modes $(R)/modal/modes.npz --track $(R)/track/statespace.npz \
                 --params params/curving.toml --operating-point params/paper_case.toml \
                 --results $(R) --scenarios $(REGIMES_SCEN)
@@ -19,17 +19,17 @@ REGIMES_ARGS := --modes $(R)/modal/modes.npz --track $(R)/track/statespace.npz \
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(R)/regimes/map.json $(R)/regimes/summary.json
 $(R)/regimes/map.json $(R)/regimes/summary.json &: $(REGIMES_IN) $(REGIMES_DEPS) | $(ENV)
-	nice $(PY) -m pipeline.regimes $(REGIMES_ARGS) -o $(R)/regimes
+	nice $(PY) -m pipeline.squeal.regimes $(REGIMES_ARGS) -o $(R)/regimes
 
-$(FIG)/fig24_squeal_regimes.png: $(R)/regimes/map.json pipeline/regimes_figure.py $(COMMON) | $(ENV)
-	$(PY) -m pipeline.regimes_figure $(R)/regimes/map.json -o $@
+$(FIG)/fig24_squeal_regimes.png: $(R)/regimes/map.json $(SRC.squeal.fig24) | $(ENV)
+	$(PIPE) squeal fig24 --map $< --out $@
 
 regimes: $(R)/regimes/summary.json $(FIG)/fig24_squeal_regimes.png ## squeal regime map (linear, ~1 min): slope x rail model x shunt state, Fig 24
 .PHONY: regimes
 
 # make bench: the whole map, timed
 $(R)/bench/regimes.json: $(REGIMES_IN) $(REGIMES_DEPS) | $(ENV) ## regimes: wall time of the whole map
-	nice $(PY) -m pipeline.regimes $(REGIMES_ARGS) -o $(R)/bench/regimes_run --bench $@
+	nice $(PY) -m pipeline.squeal.regimes $(REGIMES_ARGS) -o $(R)/bench/regimes_run --bench $@
 
 ALL_TARGETS   += $(R)/regimes/summary.json $(FIG)/fig24_squeal_regimes.png
 BENCH_TARGETS += $(R)/bench/regimes.json

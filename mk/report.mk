@@ -9,10 +9,10 @@ REPORT := $(R)/report.md
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html
-$(REPORT) $(R)/report.html &: pipeline/report.py pipeline/report_cases.py pipeline/report_html.py \
+$(REPORT) $(R)/report.html &: pipeline/report/stage.py pipeline/report/cases.py pipeline/report/html.py \
            params/paper_values.toml params/paper_case.toml $(COMMON) \
            $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) | $(ENV)
-	$(PY) -m pipeline.report report --results $(R) --paper params/paper_values.toml -o $(REPORT)
+	$(PY) -m pipeline.report.stage report --results $(R) --paper params/paper_values.toml -o $(REPORT)
 
 report: $(REPORT) ## results/report.md and report.html (self-contained): the paper's numbers beside ours, every figure
 .PHONY: report

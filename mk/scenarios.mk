@@ -29,14 +29,14 @@ COUPLING_NPZ  := $(R)/piezo/coupling.npz
 TRACK_SS      := $(R)/track/statespace.npz
 CURVING       := params/curving.toml
 ACOUSTIC_PAR  := params/acoustic.toml
-SQUEAL_MODS   := pipeline/squeal.py pipeline/contact.py pipeline/operating_point.py
-ACOUSTIC_MODS := pipeline/acoustic.py pipeline/bands.py
+SQUEAL_MODS   := pipeline/squeal/stage.py pipeline/squeal/contact.py pipeline/squeal/operating_point.py
+ACOUSTIC_MODS := pipeline/acoustic/stage.py pipeline/acoustic/bands.py
 
 # 1. resolve: per-circuit R, L ([B]'s design) and this scenario's added damping for the
 #    paper's method (zeta_added_<m>_<n>, [B]'s reduced piezo model with its circuits)
-SC_RESOLVE_MODS := pipeline/scenarios.py pipeline/piezo_fe.py pipeline/forms.py pipeline/linalg.py
+SC_RESOLVE_MODS := pipeline/scenarios/resolve.py pipeline/piezo/fe.py pipeline/core/forms.py pipeline/core/linalg.py
 $(R)/scenarios/%.json: params/scenarios/%.toml $(SC_RESOLVE_MODS) $(COMMON) | $(ENV)
-	$(PY) -m pipeline.scenarios resolve $< \
+	$(PY) -m pipeline.scenarios.resolve resolve $< \
 	  $(if $(filter $*,$(SHUNTED)),--piezo $(PIEZO_SUMM) --coupling $(COUPLING_NPZ)) -o $@
 $(SHUNTED:%=$(R)/scenarios/%.json): $(PIEZO_SUMM) $(COUPLING_NPZ)
 
@@ -46,17 +46,17 @@ SIDE_OUTPUT = @test -f $@ || { echo "error: $@ is missing but $< is up to date; 
 # 4. beyond the paper: wheel + circuits as one linear state space, no added damping
 FREE_WHEEL_NPZ := $(R)/modal/modes_free_wheel.npz
 $(R)/coupled/%/wheel_ss.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ) $(COUPLING_NPZ) $(CURVING) \
-    pipeline/coupled_shunt.py pipeline/scenarios.py $(COMMON) | $(ENV)
-	$(PY) -m pipeline.coupled_shunt $(MODES_NPZ) $(COUPLING_NPZ) $< --params $(CURVING) \
+    pipeline/scenarios/coupled.py pipeline/scenarios/resolve.py $(COMMON) | $(ENV)
+	$(PY) -m pipeline.scenarios.coupled $(MODES_NPZ) $(COUPLING_NPZ) $< --params $(CURVING) \
 	  --free-wheel $(FREE_WHEEL_NPZ) -o $@
 
-# 6. sweeps (pipeline.sweep) on Dask: a LocalCluster, or an existing cluster with
+# 6. sweeps (pipeline.squeal.sweep) on Dask: a LocalCluster, or an existing cluster with
 #    `make SWEEP_SCHEDULER=tcp://host:8786 sweep`; the numbers do not depend on it.
 SWEEP_SCHEDULER ?=
 SWEEP_GAMMA ?= 2e-3:10e-3:9
 SWEEP_SPEED ?= 5:20:4
 SWEEP_FLAGS = $(if $(SWEEP_SCHEDULER),--scheduler $(SWEEP_SCHEDULER))
-SWEEP_MODS := pipeline/sweep.py pipeline/coupled_shunt.py pipeline/report.py pipeline/regimes.py \
+SWEEP_MODS := pipeline/squeal/sweep.py pipeline/scenarios/coupled.py pipeline/report/stage.py pipeline/squeal/regimes.py \
               $(SQUEAL_MODS)
 
 sweep: $(foreach c,$(R) $(R)/paper_case,$(c)/sweep/curving.csv $(c)/sweep/detuning.csv) ## parameter studies on Dask (both operating cases): squeal map over creepage x speed, +-5 % L detuning

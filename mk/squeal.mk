@@ -7,7 +7,7 @@
 # same command with --added-damping or --wheel-ss; all of these are per operating
 # case (mk/cases/chain.mk).
 
-SQUEAL_DEPS   := pipeline/squeal.py pipeline/contact.py pipeline/operating_point.py params/curving.toml $(COMMON)
+SQUEAL_DEPS   := pipeline/squeal/stage.py pipeline/squeal/contact.py pipeline/squeal/operating_point.py params/curving.toml $(COMMON)
 SQUEAL_IN     := $(R)/modal/modes.npz $(R)/track/statespace.npz
 SQUEAL_ARGS   := --modes $(R)/modal/modes.npz --track $(R)/track/statespace.npz --params params/curving.toml
 
@@ -18,19 +18,19 @@ squeal: $(R)/paper_case/squeal/summary.json $(R)/squeal/summary.json ## baseline
 
 # make bench: production integrator vs scipy solve_ivp over the same window
 $(R)/bench/squeal.json: $(SQUEAL_IN) $(SQUEAL_DEPS) | $(ENV) ## squeal: sim s per wall s, speed-up vs solve_ivp
-	nice $(PY) -m pipeline.squeal bench $(SQUEAL_ARGS) -o $@
+	nice $(PY) -m pipeline.squeal.stage bench $(SQUEAL_ARGS) -o $@
 
 # make convergence: time-step halving, and wheel modes retained to 6 kHz vs 10 kHz
 #   (the 10 kHz modal file gives the "high" model; its modes below 6 kHz the "low" one)
 $(R)/squeal/convergence.json: $(R)/modal/modes_10khz/modes.npz $(R)/track/statespace.npz \
   $(SQUEAL_DEPS) | $(ENV) ## squeal: dt halving and mode-count study
-	nice $(PY) -m pipeline.squeal convergence --modes $(R)/modal/modes_10khz/modes.npz \
+	nice $(PY) -m pipeline.squeal.stage convergence --modes $(R)/modal/modes_10khz/modes.npz \
 	  --track $(R)/track/statespace.npz --params params/curving.toml -o $@
 
 BENCH_TARGETS += $(R)/bench/squeal.json
 CONV_TARGETS  += $(R)/squeal/convergence.json
 
-# Sensitivity study (pipeline.squeal sensitivity; D2): low wheelset modes in/out, rail
+# Sensitivity study (pipeline.squeal.stage sensitivity; D2): low wheelset modes in/out, rail
 # loss factor, sign of gamma2, Hertz law, phi3 = 0, rigid rail; short transients; and (D3)
 # the opt-in creep relaxation of the lateral force, L = 0.25a-4a (longer transients).
 # The rail loss-factor variants run the track stage (read-only use of C's code) on a
@@ -39,20 +39,20 @@ CONV_TARGETS  += $(R)/squeal/convergence.json
 # both 0.01 and 0.02 pass with 36).
 SQUEAL_SENS     := $(R)/squeal/sensitivity
 SQUEAL_SENS_ETA := 0.01 0.02
-TRACK_DEPS_RO   := pipeline/track.py pipeline/section.py geometry/rail.py geometry/rail_uic60.toml params/track.toml
+TRACK_DEPS_RO   := pipeline/track/stage.py pipeline/track/section.py geometry/rail.py geometry/rail_uic60.toml params/track.toml
 
 $(SQUEAL_SENS)/track_eta%/statespace.npz: $(TRACK_DEPS_RO) $(COMMON) | $(ENV)
 	mkdir -p $(SQUEAL_SENS)
 	sed -e 's/^loss_factor = [0-9.e-]*/loss_factor = $*/' -e 's/^n_poles_vertical = [0-9]*/n_poles_vertical = 36/' \
 	  params/track.toml > $(SQUEAL_SENS)/track_eta$*.toml
-	nice $(PY) -m pipeline.track --track $(SQUEAL_SENS)/track_eta$*.toml --profile geometry/rail_uic60.toml \
+	nice $(PY) -m pipeline.track.stage --track $(SQUEAL_SENS)/track_eta$*.toml --profile geometry/rail_uic60.toml \
 	  --out $(SQUEAL_SENS)/track_eta$* --no-figures
 
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(R)/squeal/sensitivity.json $(FIG)/fig14c_squeal_sensitivity.png
 $(R)/squeal/sensitivity.json $(FIG)/fig14c_squeal_sensitivity.png &: $(SQUEAL_IN) $(SQUEAL_DEPS) \
   $(foreach e,$(SQUEAL_SENS_ETA),$(SQUEAL_SENS)/track_eta$(e)/statespace.npz) | $(ENV)
-	nice $(PY) -m pipeline.squeal sensitivity $(SQUEAL_ARGS) -o $(R)/squeal/sensitivity.json --t-end-s 0.5 \
+	nice $(PY) -m pipeline.squeal.stage sensitivity $(SQUEAL_ARGS) -o $(R)/squeal/sensitivity.json --t-end-s 0.5 \
 	  $(foreach e,$(SQUEAL_SENS_ETA),--track-variant $(e)=$(SQUEAL_SENS)/track_eta$(e)/statespace.npz) \
 	  --fig $(FIG)/fig14c_squeal_sensitivity.png
 

@@ -5,9 +5,9 @@
 # contact-point receptance consumed by the squeal stage.
 #
 # The periodic solver does many small dense solves: OpenBLAS runs single-
-# threaded inside the stage (pipeline.parallel.openblas_threads).
+# threaded inside the stage (pipeline.core.parallel.openblas_threads).
 
-TRACK_DEPS := pipeline/track.py pipeline/section.py geometry/rail.py geometry/rail_uic60.toml \
+TRACK_DEPS := pipeline/track/stage.py pipeline/track/section.py geometry/rail.py geometry/rail_uic60.toml \
               params/track.toml $(COMMON)
 TRACK_OUT  := $(R)/track/statespace.npz $(R)/track/receptance.npz $(R)/track/summary.json
 TRACK_FIGS := $(FIG)/fig01_rail_section.png $(FIG)/fig11_track_mobility.png
@@ -15,7 +15,7 @@ TRACK_FIGS := $(FIG)/fig01_rail_section.png $(FIG)/fig11_track_mobility.png
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(TRACK_OUT) $(TRACK_FIGS)
 $(TRACK_OUT) $(TRACK_FIGS) &: $(TRACK_DEPS) | $(ENV)
-	nice $(PY) -m pipeline.track --track params/track.toml --profile geometry/rail_uic60.toml \
+	nice $(PY) -m pipeline.track.stage --track params/track.toml --profile geometry/rail_uic60.toml \
 	  --out $(R)/track --figures $(FIG)
 
 track: $(TRACK_OUT) $(TRACK_FIGS) ## rail section, track receptances and state space, Figs 1, 11
@@ -23,7 +23,7 @@ track: $(TRACK_OUT) $(TRACK_FIGS) ## rail section, track receptances and state s
 
 # make bench: section properties, the response at 500 frequencies and the fit, each timed
 $(R)/bench/track.json: $(TRACK_DEPS) | $(ENV) ## track: section, response and fit wall times
-	$(PY) -m pipeline.track --track params/track.toml --profile geometry/rail_uic60.toml \
+	$(PY) -m pipeline.track.stage --track params/track.toml --profile geometry/rail_uic60.toml \
 	  --out $(R)/bench/track_run --no-figures --bench $@
 
 ALL_TARGETS   += $(TRACK_OUT) $(TRACK_FIGS)

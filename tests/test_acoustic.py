@@ -1,6 +1,6 @@
-"""Rayleigh radiation (pipeline.acoustic): baffled piston, symmetry, evaluators, stage, bad input.
+"""Rayleigh radiation (pipeline.acoustic.stage): baffled piston, symmetry, evaluators, stage, bad input.
 
-Fixtures follow the contract of pipeline/contracts.py exactly (synthetic data;
+Fixtures follow the contract of pipeline/core/contracts.py exactly (synthetic data;
 the real modal and squeal files come from the modal and squeal stages).
 """
 
@@ -12,11 +12,11 @@ import sys
 import numpy as np
 import pytest
 
-from pipeline import acoustic as ac
-from pipeline import bands
-from pipeline.errors import ParameterError
-from pipeline.io import provenance, read_npz, write_npz
-from pipeline.materials import air
+from pipeline.acoustic import stage as ac
+from pipeline.acoustic import bands
+from pipeline.core.errors import ParameterError
+from pipeline.core.io import provenance, read_npz, write_npz
+from pipeline.core.materials import air
 
 AIR = air()
 RHO, C0, PREF = AIR.rho, AIR.c, AIR.p_ref
@@ -468,7 +468,7 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, edit, message):
     modes, mp, rp = _write_inputs(tmp_path)
     pp = _params(tmp_path, **edit)
     out = tmp_path / "acoustic" / "baseline"
-    cmd = ["-m", "pipeline.acoustic", "run", "--modes", str(mp), "--response", str(rp)]
+    cmd = ["-m", "pipeline.acoustic.stage", "run", "--modes", str(mp), "--response", str(rp)]
     cmd += ["--out", str(out), "--params", str(pp)]
     r = subprocess.run([sys.executable, *cmd], capture_output=True, text=True)
     assert r.returncode == 2

@@ -1,10 +1,10 @@
-"""Third-octave bands (IEC 61260-1) and A-weighting (IEC 61672-1) in pipeline.bands."""
+"""Third-octave bands (IEC 61260-1) and A-weighting (IEC 61672-1) in pipeline.acoustic.bands."""
 
 import numpy as np
 import pytest
 
-from pipeline import bands
-from pipeline.errors import ParameterError
+from pipeline.acoustic import bands
+from pipeline.core.errors import ParameterError
 
 # IEC 61672-1:2013 Table 3: A-weighting design goals (dB) at the nominal frequencies,
 # computed by the standard at the exact base-10 frequencies and rounded to 0.1 dB.

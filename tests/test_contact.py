@@ -1,4 +1,4 @@
-"""Contact mechanics (pipeline.contact): Hertz, Kalker, the friction law of eq 7-9, eq 10."""
+"""Contact mechanics (pipeline.squeal.contact): Hertz, Kalker, the friction law of eq 7-9, eq 10."""
 
 import math
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from pipeline import contact as ct
-from pipeline import materials
-from pipeline.errors import ParameterError
+from pipeline.squeal import contact as ct
+from pipeline.core import materials
+from pipeline.core.errors import ParameterError
 
 STEEL = materials.Solid(E=200e9, nu=0.3, rho=7850.0)
 RAIL = materials.Solid(E=210e9, nu=0.3, rho=7850.0)

@@ -1,4 +1,4 @@
-"""Fully coupled shunt model (pipeline.coupled_shunt) against independent references.
+"""Fully coupled shunt model (pipeline.scenarios.coupled) against independent references.
 
 The reference is a small *physical* lumped piezo structure, not the modal
 formulas under test: a chain of 3 masses on springs, two of the springs being
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from pipeline import coupled_shunt as cs
-from pipeline.errors import ParameterError
+from pipeline.scenarios import coupled as cs
+from pipeline.core.errors import ParameterError
 
 M = np.diag([3.0, 2.0, 1.5])                      # kg
 KE = 1e6 * np.array([[3.0, -1.0, 0.0], [-1.0, 2.5, -1.5], [0.0, -1.5, 1.5]])   # N/m
@@ -150,8 +150,8 @@ def test_open_circuit_wheel_through_the_squeal_integrator(tmp_path):
     a modal model with Ω_D² = Ω_E² + Θ²/C; its damping term 2ζΩ_E q̇ is carried
     over by giving the bare model ζ Ω_E/Ω_D.
     """
-    squeal = pytest.importorskip("pipeline.squeal", reason="engineer D's squeal stage is absent")
-    from pipeline.io import provenance, read_npz, write_json, write_npz
+    squeal = pytest.importorskip("pipeline.squeal.stage", reason="engineer D's squeal stage is absent")
+    from pipeline.core.io import provenance, read_npz, write_json, write_npz
 
     n, s = 3, 1
     F = np.array([300.0, 363.0, 972.0])

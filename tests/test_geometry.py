@@ -29,9 +29,9 @@ import numpy as np
 import pytest
 
 from geometry import wheel as W
-from pipeline import mesh as M
-from pipeline.cli import run
-from pipeline.errors import ParameterError
+from pipeline.modal import mesh as M
+from pipeline.core.cli import run
+from pipeline.core.errors import ParameterError
 
 GEOM = Path(W.GEOMETRY)
 H2D = 0.02     # coarse 2D bulk size for the tests (m)
@@ -266,7 +266,7 @@ def test_stage_writes_mesh_record_summary_and_figure(tmp_path):
                            "--out", str(res / "mesh" / f"{name}.msh")]) == 0
     assert run(M.cli, ["--geometry", str(geo), "--kind", "summary",
                        "--out", str(res / "mesh" / "summary.json")]) == 0
-    from pipeline.io import read_json
+    from pipeline.core.io import read_json
 
     s = read_json(res / "mesh" / "summary.json")
     assert 300 < s["wheel_mass_kg"] < 400
@@ -294,7 +294,7 @@ def test_make_rules_depend_on_the_geometry():
                 rules.setdefault(target.strip(), set()).update(prereqs.replace("|", " ").split())
     for name in ("wheel_section", "wheelset_section", "wheel_solid"):
         deps = rules[f"results/mesh/{name}.msh"]
-        assert {"geometry/wheel.toml", "geometry/wheel.py", "pipeline/mesh.py",
+        assert {"geometry/wheel.toml", "geometry/wheel.py", "pipeline/modal/mesh.py",
                 "params/materials.toml"} <= deps
         assert f"results/mesh/{name}.msh" in rules["results/mesh/summary.json"]
     assert "geometry/wheel.toml" in rules["results/figures/fig00_wheel_section.png"]

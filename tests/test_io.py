@@ -1,12 +1,12 @@
-"""Atomic result files, provenance and corruption detection (pipeline.io)."""
+"""Atomic result files, provenance and corruption detection (pipeline.core.io)."""
 
 import json
 
 import numpy as np
 import pytest
 
-from pipeline import io
-from pipeline.errors import ResultError
+from pipeline.core import io
+from pipeline.core.errors import ResultError
 
 
 def test_npz_round_trip_keeps_arrays_and_provenance(tmp_path):

@@ -1,7 +1,7 @@
-"""Limit-cycle amplitude by energy balance (pipeline.limit_cycle) against the transient.
+"""Limit-cycle amplitude by energy balance (pipeline.squeal.limit_cycle) against the transient.
 
 One wheel mode at the (2,0) mode's frequency and eq 1 damping, φ3 = 0, on a rigid
-rail, at Table 1's contact state, integrated by pipeline.squeal.simulate at the
+rail, at Table 1's contact state, integrated by pipeline.squeal.stage.simulate at the
 production step (params/curving.toml: store rate, points per period).
 """
 
@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from pipeline import limit_cycle as lc
-from pipeline import squeal
-from pipeline.errors import ParameterError
+from pipeline.squeal import limit_cycle as lc
+from pipeline.squeal import stage as squeal
+from pipeline.core.errors import ParameterError
 
 F_HZ, ZETA = 363.4, 1e-3  # the (2,0) mode of results/modal/modes.npz: frequency, eq 1 damping
 OMEGA = 2 * np.pi * F_HZ

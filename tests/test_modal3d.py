@@ -1,4 +1,4 @@
-"""Tests of the 3D P2 modal model (pipeline.modal3d) and the eigensolvers (pipeline.linalg).
+"""Tests of the 3D P2 modal model (pipeline.modal.solid3d) and the eigensolvers (pipeline.core.linalg).
 
 Closed forms used (free circular cylinder of radius a, length L, axis X2):
 
@@ -20,9 +20,10 @@ import math
 import numpy as np
 import pytest
 
-from pipeline import linalg, materials
-from pipeline import modal3d as m3
-from pipeline.errors import ParameterError, ResultError
+from pipeline.core import linalg
+from pipeline.core import materials
+from pipeline.modal import solid3d as m3
+from pipeline.core.errors import ParameterError, ResultError
 
 A_M, L_M = 0.05, 0.5  # cylinder radius and length (m)
 
@@ -111,7 +112,7 @@ def test_modes_are_mass_normalised_and_lambda_is_rayleigh_quotient(cyl):
     assert np.allclose(np.diag(ktk), lam, rtol=0, atol=1e-9 * scale)
     assert np.abs(ktk - np.diag(np.diag(ktk))).max() < 1e-8 * scale
     # and they are eigenpairs, to the accuracy the shift-invert solver controls:
-    # ‖S φ − ν φ‖_M ≤ 1e-10 ν with S = (K − σM)⁻¹ M, ν = 1/(λ − σ) (pipeline.linalg)
+    # ‖S φ − ν φ‖_M ≤ 1e-10 ν with S = (K − σM)⁻¹ M, ν = 1/(λ − σ) (pipeline.core.linalg)
     sigma = -(2 * math.pi * 100.0) ** 2
     solve = linalg.factorize((K - sigma * M).tocsr(), "superlu")
     nu = 1.0 / (lam - sigma)
@@ -229,7 +230,7 @@ def test_bad_inputs_give_one_line_errors_and_write_nothing(tmp_path, cyl):
     with pytest.raises(ResultError, match="hub_bore"):
         m3.main(cyl["s3"].path, None, out / "modes_3d.npz", clamped=True)
     assert not out.exists()
-    from pipeline.cli import run
+    from pipeline.core.cli import run
 
     assert run(m3.cli, ["--mesh", str(tmp_path / "nope.msh"), "--npz", str(out / "x.npz")]) == 2
 

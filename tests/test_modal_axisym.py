@@ -1,4 +1,4 @@
-"""Axisymmetric Fourier-harmonic modal model: physics checks (pipeline.modal, forms).
+"""Axisymmetric Fourier-harmonic modal model: physics checks (pipeline.modal.axisym, forms).
 
 Closed forms used (each with its tolerance and why):
 
@@ -25,7 +25,8 @@ from scipy.optimize import brentq
 from scipy.special import iv, ivp, jv, jvp
 from skfem import Basis, ElementTriP2, ElementVector, MeshTri, asm
 
-from pipeline import forms, modal
+from pipeline.core import forms
+from pipeline.modal import axisym as modal
 
 E, NU, RHO = 200e9, 0.3, 7850.0  # paper Table 2
 ROOT = Path(__file__).resolve().parent.parent
@@ -234,7 +235,7 @@ def test_richardson_recovers_a_known_series():
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_vectorised_assembly_equals_the_forms(order):
-    """modal._assemble_vectorised reproduces scikit-fem's asm of pipeline.forms."""
+    """modal._assemble_vectorised reproduces scikit-fem's asm of pipeline.core.forms."""
     sec = _rect_section(0.0, 0.3, 0.0, 0.1, 3, 2)  # touches the axis: 1/r terms at r -> 0
     fast = modal.build_model(sec, E, NU, RHO, order, fast=True)
     ref = modal.build_model(sec, E, NU, RHO, order, fast=False)
@@ -265,8 +266,8 @@ def coarse_run(tmp_path_factory):
 
 
 def test_stage_outputs_follow_the_contract(coarse_run):
-    from pipeline.contracts import check_modes
-    from pipeline.io import read_json, read_npz
+    from pipeline.core.contracts import check_modes
+    from pipeline.core.io import read_json, read_npz
 
     tmp, summary = coarse_run
     for name in ("modes.npz", "modes_free_wheel.npz", "modes_clamped.npz"):
@@ -292,8 +293,8 @@ def test_stage_outputs_follow_the_contract(coarse_run):
 
 def test_rigid_axial_mode_sees_the_whole_wheelset_mass(coarse_run):
     """φᵀMφ = 1 as a 3D field: Σ over the m = 0 rigid modes of W(contact)² = 1/mass (kg⁻¹)."""
-    from pipeline import materials
-    from pipeline.io import read_npz
+    from pipeline.core import materials
+    from pipeline.core.io import read_npz
 
     tmp, _ = coarse_run
     a, _ = read_npz(tmp / "modal" / "modes.npz")
@@ -320,7 +321,7 @@ def test_two_workers_give_the_serial_modes(coarse_run):
 
 
 def test_missing_mesh_is_a_one_line_error_and_writes_nothing(tmp_path):
-    from pipeline.cli import run
+    from pipeline.core.cli import run
 
     out = tmp_path / "modal"
     code = run(modal.cli, ["run", "--wheelset", str(tmp_path / "nope.msh"),
@@ -332,7 +333,7 @@ def test_missing_mesh_is_a_one_line_error_and_writes_nothing(tmp_path):
 def test_vtu_reads_back_with_one_field_per_mode(coarse_run):
     import meshio
 
-    from pipeline.io import read_npz
+    from pipeline.core.io import read_npz
 
     tmp, _ = coarse_run
     a, _ = read_npz(tmp / "modal" / "modes.npz")

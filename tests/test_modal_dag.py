@@ -54,8 +54,8 @@ def tree(tmp_path):
 def test_geometry_change_rebuilds_mesh_and_modal(tree):
     p = _make(tree, "-n", "-W", "geometry/wheel.toml", _local(tree, MODAL))
     assert p.returncode == 0, p.stderr
-    assert "pipeline.mesh" in p.stdout and "wheelset_section" in p.stdout
-    assert "pipeline.modal run" in p.stdout
+    assert "pipeline.modal.mesh" in p.stdout and "wheelset_section" in p.stdout
+    assert "pipeline.modal.axisym run" in p.stdout
 
 
 def test_new_modes_redraw_the_figures(tree):
@@ -63,8 +63,8 @@ def test_new_modes_redraw_the_figures(tree):
     # other members, so the second link of the chain is asked separately)
     p = _make(tree, "-n", "-W", _local(tree, "results/modal/modes.npz"),
               *(_local(tree, f) for f in MODAL_FIGS))
-    assert "pipeline.modal figures" in p.stdout
-    assert "pipeline.modal run" not in p.stdout
+    assert "pipeline.modal.axisym figures" in p.stdout
+    assert "pipeline.modal.axisym run" not in p.stdout
 
 
 def test_geometry_change_leaves_the_track_alone(tree):
@@ -72,11 +72,11 @@ def test_geometry_change_leaves_the_track_alone(tree):
         pytest.skip(f"{TRACK} has no rule yet (track stage not merged)")
     p = _make(tree, "-n", "-W", "geometry/wheel.toml", _local(tree, TRACK))
     assert p.returncode == 0, p.stderr
-    assert "pipeline.track" not in p.stdout
-    assert "pipeline.mesh" not in p.stdout
+    assert "pipeline.track.stage" not in p.stdout
+    assert "pipeline.modal.mesh" not in p.stdout
 
 
 def test_modal_code_change_rebuilds_modal_not_mesh(tree):
-    p = _make(tree, "-n", "-W", "pipeline/modal.py", _local(tree, MODAL))
-    assert "pipeline.modal run" in p.stdout
-    assert "pipeline.mesh" not in p.stdout
+    p = _make(tree, "-n", "-W", "pipeline/modal/axisym.py", _local(tree, MODAL))
+    assert "pipeline.modal.axisym run" in p.stdout
+    assert "pipeline.modal.mesh" not in p.stdout

@@ -22,7 +22,7 @@ import psutil
 import pytest
 from test_squeal import modes_dict, track_dict
 
-from pipeline import io
+from pipeline.core import io
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,6 +56,18 @@ def _snapshot(files):
     return {str(f): f.read_bytes() for f in files}
 
 
+def _cmdlines(pid: int) -> str:
+    """The command lines of pid's descendants; a child that exits (or is a zombie) while
+    being read is skipped, since children come and go during a make run."""
+    out = []
+    for k in psutil.Process(pid).children(recursive=True):
+        try:
+            out.append(" ".join(k.cmdline()))
+        except (psutil.NoSuchProcess, psutil.ZombieProcess, psutil.AccessDenied):
+            continue
+    return " ".join(out)
+
+
 def _interrupt(src: Path, stage: str, after_s: float, *args):
     """Start make, let the stage's Python run ``after_s`` seconds, then Ctrl-C the group."""
     p = subprocess.Popen(_cmd(src, *args), cwd=src, stdout=subprocess.PIPE,
@@ -63,8 +75,7 @@ def _interrupt(src: Path, stage: str, after_s: float, *args):
     t_end = time.time() + 120
     started = None
     while time.time() < t_end and p.poll() is None:
-        kids = psutil.Process(p.pid).children(recursive=True)
-        if any(stage in " ".join(k.cmdline()) for k in kids if k.is_running()):
+        if stage in _cmdlines(p.pid):
             started = started or time.time()
             if time.time() - started >= after_s:
                 os.killpg(p.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
@@ -111,7 +122,7 @@ def test_track_group_survives_bad_input_truncation_and_ctrl_c(tree):
     def slower():  # a valid edit (a comment) that reruns the stage
         _edit(toml, "sleeper_spacing_m = 0.6", "# edited\nsleeper_spacing_m = 0.6")
 
-    _trials(tree, str(r / "track" / "summary.json"), outs, "pipeline.track",
+    _trials(tree, str(r / "track" / "summary.json"), outs, "pipeline.track.stage",
             lambda: _edit(toml, "sleeper_spacing_m = 0.6", "sleeper_spacing_m = -0.6"), slower)
 
 
@@ -130,7 +141,7 @@ def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     def longer():  # a valid edit: a longer record, so that Ctrl-C lands mid-run
         _edit(curving, "t_end_s = 0.8 ", "t_end_s = 6.0 ")
 
-    _trials(tree, str(r / "squeal" / "summary.json"), outs, "pipeline.squeal",
+    _trials(tree, str(r / "squeal" / "summary.json"), outs, "pipeline.squeal.stage",
             lambda: _edit(curving, 'rail_model = "head_roll"', 'rail_model = "soft"'), longer,
             extra=old)
     # a truncated upstream result: refused with the one-line message, nothing rewritten

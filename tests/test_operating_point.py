@@ -1,4 +1,4 @@
-"""The squeal operating point (pipeline.operating_point): friction slope, rail model, eq 1 reading.
+"""The squeal operating point (pipeline.squeal.operating_point): friction slope, rail model, eq 1 reading.
 
 Every choice is validated with a one-line error naming the key, reaches the
 contact law and the models exactly as the module card says, and is recorded in
@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from test_squeal import files, modes_dict, table1_params, track_dict  # noqa: F401  (fixtures)
 
-from pipeline import io, squeal
-from pipeline import operating_point as opmod
-from pipeline.errors import ParameterError, ResultError
+from pipeline.core import io
+from pipeline.squeal import stage as squeal
+from pipeline.squeal import operating_point as opmod
+from pipeline.core.errors import ParameterError, ResultError
 
 CASE_HEAD = '[case]\nname = "t"\nwhy = "test"\n[operating_point]\n'
 
@@ -169,7 +170,7 @@ def test_choice_recorded_and_nothing_written_on_bad_input(files, tmp_path):  # n
 def test_the_paper_case_is_a_declared_calibration_inside_polachs_range():
     """params/paper_case.toml: its slope is reachable within eq 7-9 by a creep reduction that
     lies in Polach's range, and the file says what was calibrated."""
-    from pipeline import regimes
+    from pipeline.squeal import regimes
 
     case = squeal.PARAMS.parent / "paper_case.toml"
     assert "CALIBRATED" in case.read_text()

@@ -1,10 +1,10 @@
-"""Parameter validation (pipeline.params): one-line errors naming the parameter."""
+"""Parameter validation (pipeline.core.params): one-line errors naming the parameter."""
 
 import pytest
 
-from pipeline import materials
-from pipeline.errors import ParameterError
-from pipeline.params import Spec, load, validate
+from pipeline.core import materials
+from pipeline.core.errors import ParameterError
+from pipeline.core.params import Spec, load, validate
 
 SCHEMA = {
     "rim.width_m": Spec("m", 0.05, 0.3, "rim width"),

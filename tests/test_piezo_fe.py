@@ -1,4 +1,4 @@
-"""Coupled piezo-elastic FE (pipeline.piezo_fe) against IEEE Std 176 closed forms.
+"""Coupled piezo-elastic FE (pipeline.piezo.fe) against IEEE Std 176 closed forms.
 
 Slender PZT-5A bars, P2 tetrahedra. The 1D closed forms assume uniaxial stress
 and (k31) a uniform field between the thickness electrodes or (k33) a uniform D
@@ -15,8 +15,8 @@ import pytest
 from scipy.optimize import brentq
 from skfem import MeshTet
 
-from pipeline import piezo_fe as pf
-from pipeline import piezo_material as pm
+from pipeline.piezo import fe as pf
+from pipeline.piezo import material as pm
 
 L_M, W_M = 0.04, 0.002  # bar length and cross-section side (m)
 

@@ -5,8 +5,8 @@ import math
 import pytest
 
 from geometry import patches as gp
-from pipeline import piezo_material as pm
-from pipeline.errors import ParameterError
+from pipeline.piezo import material as pm
+from pipeline.core.errors import ParameterError
 
 FACES = {"rim_face_field": (0.39, 0.4514, 0.065), "rim_face_flange": (0.39, 0.474, -0.07)}
 
@@ -49,7 +49,7 @@ def test_layout_errors(pz, key, value, match):
 
 
 def test_stage_rejects_bad_layout_before_meshing(tmp_path):
-    from pipeline import piezo
+    from pipeline.piezo import stage as piezo
 
     bad = tmp_path / "piezo.toml"
     bad.write_text(pm.PIEZO.read_text().replace("count_per_side = 15", "count_per_side = 14"))
@@ -63,7 +63,8 @@ def test_table8_cases_match_the_scenario_files():
     """Table 8's circuit groups (defined in the piezo stage) equal params/scenarios/case*.toml."""
     import numpy as np
 
-    from pipeline import piezo, scenarios
+    from pipeline.piezo import stage as piezo
+    from pipeline.scenarios import resolve as scenarios
 
     theta = 2 * np.pi * np.arange(15) / 15
     files = {1: "case1_rl_2_0.toml", 2: "case2_rl_3_0.toml", 3: "case3_r_2_0.toml",

@@ -1,10 +1,10 @@
-"""Piezo material conversions (pipeline.piezo_material): round trips and published values."""
+"""Piezo material conversions (pipeline.piezo.material): round trips and published values."""
 
 import numpy as np
 import pytest
 
-from pipeline import piezo_material as pm
-from pipeline.errors import ParameterError
+from pipeline.piezo import material as pm
+from pipeline.core.errors import ParameterError
 
 
 @pytest.fixture(scope="module")

@@ -3,9 +3,9 @@
 import pytest
 
 from geometry import patches as gp
-from pipeline.errors import ParameterError
-from pipeline.piezo import MESH_TOML
-from pipeline.piezo_convergence import summarise
+from pipeline.core.errors import ParameterError
+from pipeline.piezo.stage import MESH_TOML
+from pipeline.piezo.convergence import summarise
 
 
 def test_every_size_scales_with_h():

@@ -1,4 +1,4 @@
-"""The full-ring model from one cyclic sector (pipeline.piezo_cyclic) against the full ring.
+"""The full-ring model from one cyclic sector (pipeline.piezo.cyclic) against the full ring.
 
 Both models are built on the SAME mesh: the full ring is the N = 15 rotated copies
 of the periodic sector mesh (geometry.patches.replicate_sector), so every
@@ -20,9 +20,9 @@ SIGMA = -((2 * np.pi * 20.0) ** 2)
 def models():
     from geometry import patches as gp
     from geometry import wheel
-    from pipeline import piezo
-    from pipeline import piezo_fe as pf
-    from pipeline import piezo_material as pm
+    from pipeline.piezo import stage as piezo
+    from pipeline.piezo import fe as pf
+    from pipeline.piezo import material as pm
 
     wp = wheel.load_wheel("geometry/wheel.toml")
     pz = pm.load("params/piezo.toml")
@@ -77,7 +77,7 @@ def test_labels_equal_the_full_ring(models):
 
 def test_shunted_receptances_equal_the_full_ring(models):
     """Reduced model with different shunts per circuit (case 4 style), and the full FE (case 1)."""
-    from pipeline import shunt
+    from pipeline.piezo import shunt
 
     pf = models["pf"]
     r, f = models["ring"], models["ring_f"]
@@ -102,8 +102,8 @@ def test_shunted_receptances_equal_the_full_ring(models):
 
 def test_too_few_modes_per_harmonic_is_a_clear_error_and_writes_nothing(tmp_path):
     """K² is asked for every axial n = 0 mode below fmax_K_hz: an incomplete set must stop."""
-    from pipeline import piezo
-    from pipeline.errors import ParameterError
+    from pipeline.piezo import stage as piezo
+    from pipeline.core.errors import ParameterError
 
     out = tmp_path / "piezo" / "coupling.npz"
     with pytest.raises(ParameterError, match="modes-per-harmonic"):

@@ -1,4 +1,4 @@
-"""The piezo wheel end to end (pipeline.piezo.main) on coarse meshes.
+"""The piezo wheel end to end (pipeline.piezo.stage.main) on coarse meshes.
 
 Two models: the cyclic sector solved harmonic by harmonic (the production
 path, h = 6, ~40 s) and the whole ring (h = 4, slow: ~1 min, `make test-slow`).
@@ -13,7 +13,7 @@ import pytest
 @pytest.fixture(scope="module", params=[
     pytest.param("cyclic"), pytest.param("full", marks=pytest.mark.slow)])
 def summary(request, tmp_path_factory):
-    from pipeline import piezo
+    from pipeline.piezo import stage as piezo
 
     d = tmp_path_factory.mktemp("pz")
     out = d / "piezo" / "coupling.npz"

@@ -1,7 +1,7 @@
-"""Squeal regime map (pipeline.regimes) on the synthetic wheel and track of test_squeal.
+"""Squeal regime map (pipeline.squeal.regimes) on the synthetic wheel and track of test_squeal.
 
 The map's fastest root is checked against an independent full eigendecomposition
-of the same linearised system (pipeline.squeal.stability), its regime against the
+of the same linearised system (pipeline.squeal.stage.stability), its regime against the
 transient it predicts, and its outputs against the contract the figure reads.
 """
 
@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 from test_squeal import modes_dict, sdof, track_dict
 
-from pipeline import io, regimes, regimes_figure, squeal
-from pipeline import operating_point as opmod
+from pipeline.core import io
+from pipeline.squeal import regimes
+from pipeline.squeal import fig24_regimes as regimes_figure
+from pipeline.squeal import stage as squeal
+from pipeline.squeal import operating_point as opmod
 
 CASE = '[case]\nname = "t"\nwhy = "test"\n[operating_point]\n'
 
@@ -129,7 +132,7 @@ def test_forked_workers_give_the_serial_rows(tree):
 
 
 def test_a_named_scenario_without_its_coupled_wheel_is_an_error(tree, tmp_path):
-    from pipeline.errors import ResultError
+    from pipeline.core.errors import ResultError
 
     r = tmp_path / "results"
     io.write_json(r / "scenarios" / "c1.json", {"zeta_added_2_0": 0.02}, io.provenance())

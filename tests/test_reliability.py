@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline import io
-from pipeline.cli import run
-from pipeline.errors import ResultError
+from pipeline.core import io
+from pipeline.core.cli import run
+from pipeline.core.errors import ResultError
 
 ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable
@@ -129,7 +129,7 @@ def test_corrupted_upstream_result_is_reported_not_used(tmp_path):
     again = _make(r, "-W", "params/scenarios/case4_rl_multi.toml", str(target))
     assert again.returncode != 0 and "checksum mismatch" in again.stderr
     # the CLI itself: one-line error, exit 2, nothing written
-    from pipeline import coupled_shunt
+    from pipeline.scenarios import coupled as coupled_shunt
 
     cpl = r / "piezo" / "coupling.npz"
     cpl.write_bytes(cpl.read_bytes()[:200])

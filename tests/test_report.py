@@ -1,4 +1,4 @@
-"""Scenario comparison and report (pipeline.report) on a synthetic results tree."""
+"""Scenario comparison and report (pipeline.report.stage) on a synthetic results tree."""
 
 import re
 import shutil
@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline import report
-from pipeline.errors import ParameterError, ResultError
-from pipeline.io import provenance, read_json, write_json, write_npz
+from pipeline.report import stage as report
+from pipeline.core.errors import ParameterError, ResultError
+from pipeline.core.io import provenance, read_json, write_json, write_npz
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 25600.0
@@ -185,7 +185,7 @@ def test_band_token_lookup(tmp_path):
 
 
 def test_case_section_puts_both_cases_beside_the_paper_and_checks_the_map(tmp_path):
-    from pipeline import report_cases
+    from pipeline.report import cases as report_cases
 
     r = tmp_path / "results"
     reg = {"paper_case_slope": -2.0, "as_printed_slope": -8.31,

@@ -1,12 +1,12 @@
-"""Scenario files (pipeline.scenarios): validation, resolution, and the case-4 split."""
+"""Scenario files (pipeline.scenarios.resolve): validation, resolution, and the case-4 split."""
 
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from pipeline import scenarios as sc
-from pipeline.errors import ParameterError, ResultError
+from pipeline.scenarios import resolve as sc
+from pipeline.core.errors import ParameterError, ResultError
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = sorted((ROOT / "params" / "scenarios").glob("*.toml"))
@@ -132,7 +132,7 @@ def test_added_damping_goes_to_the_axial_mode_only():
 
 
 def test_cli_writes_nothing_on_bad_input(tmp_path, capsys):
-    from pipeline.cli import run
+    from pipeline.core.cli import run
     bad = _toml(tmp_path, _group(circuits=[0, 1]))
     out = tmp_path / "out" / "r.json"
     assert run(sc.cli, ["resolve", str(bad), "-o", str(out)]) == 2
@@ -141,7 +141,7 @@ def test_cli_writes_nothing_on_bad_input(tmp_path, capsys):
 
 
 def _tiny_modes(path):
-    from pipeline.io import provenance, write_npz
+    from pipeline.core.io import provenance, write_npz
     n, s = 4, 3
     arrays = {"f_hz": np.array([300.0, 363.0, 972.0, 1500.0]),
               "zeta": np.array([1e-3, 1e-3, 1e-3, 1e-4]),
@@ -154,8 +154,8 @@ def _tiny_modes(path):
 
 
 def test_damp_writes_the_papers_method_modal_file(tmp_path):
-    from pipeline.contracts import check_modes
-    from pipeline.io import read_npz, write_json
+    from pipeline.core.contracts import check_modes
+    from pipeline.core.io import read_npz, write_json
     piezo = tmp_path / "piezo.json"
     write_json(piezo, PIEZO)
     resolved = tmp_path / "c4.json"
@@ -181,7 +181,7 @@ def test_paper_method_damping_of_an_optimal_R_shunt():
     """Single mode, all circuits resistive at R = 1/(C ω) (the R-shunt optimum of Hagood &
     von Flotow for K² ≪ 1): the peak of |H/H_static| is 2/K², so ζ_added = K²/4 (DESIGN.md
     §4, ζ_eq = 1/(2 max|H/H_st|)), and the second implementation (coupled_shunt) agrees."""
-    from pipeline import coupled_shunt as cs
+    from pipeline.scenarios import coupled as cs
     K2, C, f = 0.04, 5e-9, 363.0
     cp = _one_mode_coupling(K2, f, C)
     R = np.full(15, 1 / (C * 2 * np.pi * f))
@@ -197,7 +197,7 @@ def test_paper_method_damping_of_an_optimal_R_shunt():
 
 
 def test_scenario_damping_from_its_own_circuits(tmp_path):
-    from pipeline.io import read_json, write_json, write_npz
+    from pipeline.core.io import read_json, write_json, write_npz
     cp = _one_mode_coupling()
     cp3 = {k: np.concatenate([v, v]) if k != "Theta" and k != "CS_F" else v for k, v in cp.items()}
     cp3["f_short_hz"] = np.array([363.0, 972.0])
@@ -212,7 +212,7 @@ def test_scenario_damping_from_its_own_circuits(tmp_path):
     assert d["zeta_added_2_0"] > 1e-3 and abs(d["zeta_added_3_0"]) < 1e-6   # (2,0) residual only
 
 
-from pipeline.io import provenance  # noqa: E402
+from pipeline.core.io import provenance  # noqa: E402
 
 
 def test_circuit_angles_must_match_the_piezo_model():

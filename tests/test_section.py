@@ -1,12 +1,12 @@
-"""Section properties by FE (pipeline.section) against closed forms and the 60E1 standard."""
+"""Section properties by FE (pipeline.track.section) against closed forms and the 60E1 standard."""
 
 import numpy as np
 import pytest
 from skfem import MeshTri
 
 from geometry import rail
-from pipeline import section
-from pipeline.errors import ParameterError
+from pipeline.track import section
+from pipeline.core.errors import ParameterError
 
 
 def test_rectangle_closed_forms():

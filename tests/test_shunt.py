@@ -1,12 +1,12 @@
-"""Shunt design and single-mode shunted responses (pipeline.shunt)."""
+"""Shunt design and single-mode shunted responses (pipeline.piezo.shunt)."""
 
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 from scipy.signal import find_peaks
 
-from pipeline import shunt
-from pipeline.errors import ParameterError
+from pipeline.piezo import shunt
+from pipeline.core.errors import ParameterError
 
 W_E = 2 * np.pi * 363.0   # rad/s
 C_F = 6e-9                # F

@@ -1,6 +1,6 @@
-"""Transient squeal stage (pipeline.squeal) on synthetic modal and track data.
+"""Transient squeal stage (pipeline.squeal.stage) on synthetic modal and track data.
 
-The fixtures follow pipeline/contracts.py exactly (modes.npz and statespace.npz
+The fixtures follow pipeline/core/contracts.py exactly (modes.npz and statespace.npz
 layouts), so the same code paths run as on engineer A's and C's results.
 """
 
@@ -10,9 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from pipeline import contact as ct
-from pipeline import io, squeal
-from pipeline.errors import ParameterError
+from pipeline.squeal import contact as ct
+from pipeline.core import io
+from pipeline.squeal import stage as squeal
+from pipeline.core.errors import ParameterError
 
 # --- fixtures ----------------------------------------------------------------------
 
@@ -381,7 +382,7 @@ def test_bad_parameters_one_line(tmp_path, files, capsys, key, value):
         squeal.load_params(bad)
     assert key in str(exc.value) and "\n" not in str(exc.value)
     out = tmp_path / "res" / "squeal" / "x"
-    from pipeline.cli import run
+    from pipeline.core.cli import run
 
     code = run(
         squeal.cli,

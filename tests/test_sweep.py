@@ -1,4 +1,4 @@
-"""Parameter sweeps (pipeline.sweep): same numbers serially and on a Dask LocalCluster.
+"""Parameter sweeps (pipeline.squeal.sweep): same numbers serially and on a Dask LocalCluster.
 
 Tiny synthetic case: three wheel modes (made-up but physical values), one RL
 circuit coupled to the (2,0) mode, a rigid rail, the project's curving file.
@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline import sweep
-from pipeline.errors import ParameterError
-from pipeline.io import provenance, read_json, write_json, write_npz
+from pipeline.squeal import sweep
+from pipeline.core.errors import ParameterError
+from pipeline.core.io import provenance, read_json, write_json, write_npz
 
 ROOT = Path(__file__).resolve().parents[1]
 CURVING = ROOT / "params" / "curving.toml"
-pytest.importorskip("pipeline.squeal", reason="engineer D's squeal stage is absent")
+pytest.importorskip("pipeline.squeal.stage", reason="engineer D's squeal stage is absent")
 
 F = np.array([300.0, 363.0, 972.0])
 CS = 5e-9                      # F: clamped capacitance of the circuit

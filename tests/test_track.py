@@ -1,4 +1,4 @@
-"""Track dynamics (pipeline.track): closed forms, independent methods, the fitted state space."""
+"""Track dynamics (pipeline.track.stage): closed forms, independent methods, the fitted state space."""
 
 import dataclasses
 
@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from pipeline import io, materials
-from pipeline import track as T
-from pipeline.cli import run
-from pipeline.errors import ParameterError
-from pipeline.parallel import openblas_threads
+from pipeline.core import io
+from pipeline.core import materials
+from pipeline.track import stage as T
+from pipeline.core.cli import run
+from pipeline.core.errors import ParameterError
+from pipeline.core.parallel import openblas_threads
 
 # A UIC60-like Timoshenko beam (Thompson, Railway Noise and Vibration, 2009, Table 3.1 values)
 E, G, RHO = 210e9, 210e9 / 2.6, 7850.0

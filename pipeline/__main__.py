@@ -1,0 +1,96 @@
+"""The one command line: ``python -m pipeline <stage> <action> [options]``.
+
+``python -m pipeline`` lists the stages, ``python -m pipeline <stage>`` its
+actions, ``python -m pipeline <stage> <action> --help`` the options of one.
+
+Each stage package has a ``cli.py`` holding ``ACTIONS``, a literal dict
+``{action: (module, one-line help)}``; each action module defines
+``add_arguments(parser)`` and ``main(args)``. Every action names its output with
+``--out`` (a file or a folder, as its help says). The stage table is read, and the
+action module imported, by name (importlib) on purpose: a command then imports
+only its own modules, so its Make prerequisites (derived from those imports by
+``pipeline.core.deps``) are exactly the files it runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import importlib
+import sys
+from pathlib import Path
+
+from pipeline.core.errors import PipelineError
+
+PIPELINE = Path(__file__).resolve().parent
+
+# stage: what it does (the order is the DAG's: a stage imports only earlier ones)
+STAGES = {
+    "modal": "meshes of the wheel(set), its modes (axisymmetric and 3D), Figs 0, 9, 10",
+    "piezo": "the wheel with piezo patches: K_ij, C^S, Theta, shunt design, Tables 5-8, Figs 7, 8, 12",
+    "scenarios": "shunt scenarios resolved to circuits and added damping; coupled wheel + circuits",
+    "track": "UIC60 section, track receptances and their state space, Figs 1, 2, 11",
+    "squeal": "contact, the transient squeal model, regimes, sweeps, Figs 13, 14a, 14c, 22-24",
+    "acoustic": "Rayleigh radiation: SPL at 1 m and maps, Figs 14b, 15, 20",
+    "report": "the scenario comparison (Figs 16-19, 21) and the report (Markdown and HTML)",
+}
+
+
+def actions(stage: str) -> dict[str, tuple[str, str]]:
+    """Return the ACTIONS table of a stage, read from its cli.py without importing it."""
+    tree = ast.parse((PIPELINE / stage / "cli.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "ACTIONS" for t in node.targets
+        ):
+            return ast.literal_eval(node.value)
+    raise PipelineError(f"pipeline/{stage}/cli.py defines no ACTIONS table")
+
+
+def _usage() -> str:
+    lines = ["usage: python -m pipeline <stage> <action> [options]", "", "stages:"]
+    lines += [f"  {s:<10} {d}" for s, d in STAGES.items()]
+    lines.append("\n`python -m pipeline <stage>` lists a stage's actions.")
+    return "\n".join(lines)
+
+
+def _stage_usage(stage: str, table: dict) -> str:
+    lines = [f"usage: python -m pipeline {stage} <action> [options]", "", "actions:"]
+    lines += [f"  {a:<12} {h}" for a, (_, h) in table.items()]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Dispatch to ``<stage> <action>``; a PipelineError is one line and exit code 2."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage())
+        return 0 if argv else 2
+    stage = argv.pop(0)
+    if stage not in STAGES:
+        print(f"error: unknown stage {stage!r}\n\n{_usage()}", file=sys.stderr)
+        return 2
+    table = actions(stage)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_stage_usage(stage, table))
+        return 0 if argv else 2
+    name = argv.pop(0)
+    if name not in table:
+        print(f"error: stage {stage} has no action {name!r}\n\n{_stage_usage(stage, table)}",
+              file=sys.stderr)
+        return 2
+    module, help_ = table[name]
+    mod = importlib.import_module(module)
+    parser = argparse.ArgumentParser(prog=f"python -m pipeline {stage} {name}", description=help_)
+    mod.add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        mod.main(args)
+    except PipelineError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

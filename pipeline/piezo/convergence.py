@@ -1,0 +1,263 @@
+"""Mesh convergence of the generalised coupling K² (eq 16) of the piezo wheel (issue 3, item 8).
+
+Family: member h multiplies EVERY element size of params/piezo_mesh.toml
+(bulk, tread, web, rim zone, patches, the bonded-face edges and their grading
+distance; geometry.patches.mesh_sizes), so the members are geometrically
+similar meshes. (An earlier family scaled only geometry/wheel.toml's sizes and
+kept the patch size at min(t_p, h·size_tread) = t_p for h = 4..2: the patch and
+the rim under it did not refine, and the successive differences did not shrink.)
+
+For each h the short- and open-circuit problems are solved (one factorisation,
+pipeline.piezo.fe.modes_short_open), by default on the cyclic sector of one
+patch pair reduced exactly to harmonic m for the (m,0) twins (15 identical
+sectors; pipeline.piezo.fe.cyclic_harmonic; 1/15 of the DOFs, so that the
+family can be refined to h = 0.5), with ``--full`` on the whole ring, and
+K² = (ω_D² − ω_E²)/ω_E² of (2,0) and (3,0) is recorded (twins averaged) with
+the short-circuit frequencies. The production factor is the coarsest h from
+which each further refinement changes K² of both modes by less than 2 % (the
+criterion of the issue); the stage (mk/piezo.mk, pipeline.piezo.stage --cyclic)
+solves the very sector mesh of its member PIEZO_H. The observed order p solves
+(K_1 − K_2)/(K_2 − K_3) = (h_1^p − h_2^p)/(h_2^p − h_3^p) (error model
+K(h) = K_0 + C h^p) for the three finest members and for every triple of
+consecutive or ratio-2 members, with the Richardson extrapolation
+K_0 = K_3 + (K_3 − K_2)/((h_2/h_3)^p − 1) (Roache, Verification and Validation
+in Computational Science and Engineering, 1998, §5.4). ``asymptotic_*`` is
+true only if the finest triple's order is at least 0.5 and within 25 % of the
+next coarser triple's; otherwise no asymptotic order has been reached and no
+extrapolated value (which would be no error estimate) is written.
+
+Independent check (:data:`GRADED`): the bonded-face edges are lines of a
+steel/PZT bimaterial corner with a singular strain and charge field; a mesh
+graded toward them (size ∝ distance) removes most of that error. Its members
+bound how far the production K² still is from the converged one.
+
+Output: a JSON table (``results/piezo/convergence.json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.piezo import fe as pf
+from pipeline.piezo import material as pm
+from pipeline.piezo import shunt
+from pipeline.core.cli import run
+from pipeline.core.io import provenance, write_json
+
+TWO_PI = 2 * math.pi
+
+
+def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
+    """Return K², f_E, f_D and sizes for (2,0) and (3,0) at family member ``h_scale``."""
+    from pipeline.piezo import stage as piezo
+
+    t0 = time.perf_counter()
+    geo, mesh, a, _ = piezo.build_model(wp, pz, ms, h_scale)
+    sigma = -(TWO_PI * 20.0) ** 2
+    sol = pf.modes_short_open(a, k, sigma)
+    lam_s, phi_s = sol["short"]
+    lam_o, phi_o = sol["open"]
+    f_s = np.sqrt(np.abs(lam_s)) / TWO_PI
+    f_o = np.sqrt(np.abs(lam_o)) / TWO_PI
+    m_s, n_s, fam_s, _ = piezo.label_modes(mesh, geo, phi_s, f_s)
+    labels = [(int(m), int(n), str(f)) for m, n, f in zip(m_s, n_s, fam_s, strict=True)]
+    groups = piezo.group_labels(f_s, labels)
+    j_open, _ = piezo.pair_open(phi_s, phi_o, a.M)
+    out = {"h_scale": h_scale, "n_dof_u": int(a.n_u), "n_dof_phi": int(a.Kpp.shape[0])}
+    out.update({f"size_{k}_m": v for k, v in geo["sizes"].items() if k != "rim_zone"})
+    for m, n in piezo.TARGETS:
+        idx = groups[(m, n, "axial")]
+        k2 = [shunt.K2_from_frequencies(f_o[j_open[i]], f_s[i]) for i in idx]
+        out[f"K2_{m}_{n}"] = float(np.mean(k2))
+        out[f"f_short_hz_{m}_{n}"] = float(np.mean(f_s[idx]))
+        out[f"twin_split_rel_{m}_{n}"] = float(np.ptp(f_s[idx]) / np.mean(f_s[idx]))
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+SCALES = (2.83, 2.0, 1.41, 1.0, 0.71, 0.5)  # ratio √2 (cyclic sector; the finest: 182k DOF, 6.8 GB)
+
+
+def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> dict:
+    """Return K² and f_E of (2,0), (3,0) at member ``h_scale`` from the cyclic sector (exact).
+
+    The sector of patch pair 00 (geometry.patches.build(sector=True)) reduced
+    to cyclic harmonic m (pipeline.piezo.fe.cyclic_harmonic) has the (m,0)
+    twins of the whole wheel as its lowest eigenvalue pair (checked against
+    the full ring made of the 15 copies of the same sector mesh in
+    tests/test_piezo_cyclic.py: identical K² to solver precision).
+    """
+    from pipeline.piezo import stage as piezo
+
+    t0 = time.perf_counter()
+    geo, _, a, _ = piezo.build_model(wp, pz, ms, h_scale, sector=True)
+    n = int(pz["patches.count_per_side"])
+    sigma = -(TWO_PI * 20.0) ** 2
+    out = {"h_scale": h_scale, "n_dof_phi": int(a.Kpp.shape[0]) * n,
+           "n_dof_u_sector": int(a.n_u), "model": "cyclic sector"}
+    out.update({f"size_{k}_m": v for k, v in geo["sizes"].items() if k != "rim_zone"})
+    for m, nn in piezo.TARGETS:
+        ac = pf.cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
+                                geo["sector_angle"], m)
+        out["n_dof_u"] = n * ac.T.shape[1]  # the whole ring's (copies less shared planes)
+        sol = pf.modes_short_open(ac, k, sigma)
+        f_s = np.sqrt(sol["short"][0][:2]) / TWO_PI
+        f_o = np.sqrt(sol["open"][0][:2]) / TWO_PI
+        out[f"K2_{m}_{nn}"] = float(np.mean([shunt.K2_from_frequencies(o, s_)
+                                             for o, s_ in zip(f_o, f_s, strict=True)]))
+        out[f"f_short_hz_{m}_{nn}"] = float(np.mean(f_s))
+        out[f"twin_split_rel_{m}_{nn}"] = float(np.ptp(f_s) / np.mean(f_s))
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+#: independent check family: the same sizes, but the bonded-face edges graded over a wide
+#: zone, size = 1 mm·h at the edge growing at slope (bulk − edge)/zone = 0.4 (element size
+#: about 0.4 × the distance from the edge: a mesh graded toward an edge singularity,
+#: Szabó & Babuška, Finite Element Analysis, Wiley 1991), so that the singular steel/PZT
+#: corner field no longer limits the convergence of K²
+GRADED = {"mesh.edge_size_m": 0.001, "mesh.edge_zone_m": 0.0975}
+GRADED_SCALES = (2.0, 1.41)  # 157k and 242k sector dofs (5.5 GB); h = 1 needs > 12 GB
+
+
+def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
+         production_h: float | None = None, graded_scales=GRADED_SCALES) -> dict:
+    """Run the refinement study and write ``output`` (JSON).
+
+    ``production_h``: the stage's member (PIEZO_H): its K² (the very mesh the
+    stage solves) and its deviation from the extrapolated value and from the
+    graded check family (:data:`GRADED`, members ``graded_scales``).
+    """
+    from geometry import patches as gp
+    from geometry import wheel
+
+    from pipeline.piezo import stage as piezo
+
+    mesh_toml = piezo.MESH_TOML if mesh_toml is None else mesh_toml
+    wp = wheel.load_wheel(wheel_toml)
+    pz = pm.load(piezo_toml)
+    ms = gp.load_mesh(mesh_toml)
+    rows = []
+    for h in sorted(scales, reverse=True):
+        rows.append(k2_cyclic_at(wp, pz, ms, h) if cyclic else k2_at(wp, pz, ms, h))
+        rows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+        print(f"[piezo convergence] h = {h}: " + ", ".join(
+            f"{k} = {v:.5g}" for k, v in rows[-1].items() if k.startswith(("K2", "n_dof"))),
+            flush=True)
+    res = summarise(rows)
+    if production_h is not None:
+        # the stage (mk/piezo.mk, --cyclic) solves this very sector mesh: its K² is this row's
+        row = next((r for r in rows if abs(r["h_scale"] - production_h) < 1e-12), None)
+        if row is None:
+            row = k2_cyclic_at(wp, pz, ms, production_h) if cyclic else k2_at(wp, pz, ms,
+                                                                             production_h)
+        res["production"] = row
+        res["production_h_stage"] = production_h
+        for key in ("K2_2_0", "K2_3_0"):
+            if f"extrapolated_{key}" in res:
+                k0 = res[f"extrapolated_{key}"]
+                res[f"production_rel_dev_from_extrapolated_{key}"] = (row[key] - k0) / k0
+    if graded_scales and cyclic:
+        gms = {**ms, **GRADED}
+        grows = []
+        for h in sorted(graded_scales, reverse=True):
+            grows.append(k2_cyclic_at(wp, pz, gms, h))
+            grows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+            print(f"[piezo convergence] graded h = {h}: " + ", ".join(
+                f"{k} = {v:.5g}" for k, v in grows[-1].items() if k.startswith(("K2", "n_dof"))),
+                flush=True)
+        res["graded_check"] = {"sizes_changed": GRADED, **summarise(grows)}
+        if "production" in res:
+            for key in ("K2_2_0", "K2_3_0"):
+                kg = grows[-1][key]
+                res[f"production_rel_dev_from_graded_finest_{key}"] = (
+                    (res["production"][key] - kg) / kg)
+    write_json(output, res,
+               provenance([wheel_toml, piezo_toml, mesh_toml],
+                                     {"scales": list(scales), "cyclic": cyclic}))
+    return res
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Return the convergence table: relative changes, observed order, production factor."""
+    from pipeline.modal.axisym import richardson
+
+    res: dict = {"rows": rows}
+    h = [r["h_scale"] for r in rows]
+    for m, n in ((2, 0), (3, 0)):
+        key = f"K2_{m}_{n}"
+        K = np.array([r[key] for r in rows])
+        rel = np.abs(np.diff(K)) / np.abs(K[1:])
+        res[f"rel_change_{key}"] = rel.tolist()
+        if rel.size:
+            res[f"finest_two_rel_diff_{key}"] = float(rel[-1])
+        if len(K) >= 3:
+            p, k0 = richardson(K.tolist(), h)
+            p_prev = richardson(K[:-1].tolist(), h[:-1])[0] if len(K) >= 4 else p
+            # asymptotic only if the finest triple's order is credible (≥ 0.5) and agrees
+            # with the next coarser triple's within 25 %; else K0 is no error estimate
+            asym = bool(math.isfinite(p) and math.isfinite(p_prev) and p >= 0.5
+                        and abs(p - p_prev) <= 0.25 * p)
+            res[f"asymptotic_{key}"] = asym
+            if math.isfinite(p):
+                res[f"observed_order_{key}"] = p
+            if asym:
+                res[f"extrapolated_{key}"] = k0
+                res[f"rel_dev_from_extrapolated_{key}"] = ((K - k0) / k0).tolist()
+            # every triple of consecutive members, and every ratio-2 triple (h, h/2, h/4
+            # within 2 %): the order is only meaningful if these agree
+            trip = {}
+            for i in range(len(K) - 2):
+                for j in range(i + 1, len(K) - 1):
+                    for m in range(j + 1, len(K)):
+                        hh = (h[i], h[j], h[m])
+                        consecutive = (j == i + 1 and m == j + 1)
+                        ratio2 = (abs(hh[0] / hh[1] - 2) < 0.04 and abs(hh[1] / hh[2] - 2) < 0.04)
+                        if consecutive or ratio2:
+                            pp, kk = richardson([K[i], K[j], K[m]], list(hh))
+                            trip[",".join(f"{x:g}" for x in hh)] = {
+                                "order": pp if math.isfinite(pp) else None,
+                                "extrapolated": kk if math.isfinite(pp) else None}
+            res[f"orders_by_triple_{key}"] = trip
+    # production: the coarsest h from which every further refinement changes K² of both
+    # modes by less than 2 % (None when the finest pair still differs by more)
+    small = [all(abs(rows[i][k] - rows[i - 1][k]) / abs(rows[i][k]) < 0.02
+                 for k in ("K2_2_0", "K2_3_0")) for i in range(1, len(rows))]
+    prod = None
+    for i in range(len(small)):
+        if all(small[i:]):
+            prod = rows[i]["h_scale"]
+            break
+    res["production_h_scale"] = prod
+    res["criterion"] = ("coarsest h from which each further refinement changes K2 of (2,0) and "
+                       "(3,0) by < 2 %")
+    return res
+
+
+def cli(argv: list[str] | None = None) -> dict:
+    """Command line: ``python -m pipeline.piezo.convergence WHEEL PIEZO -o OUT [--scales ...]``."""
+    ap = argparse.ArgumentParser(prog="python -m pipeline.piezo.convergence")
+    ap.add_argument("wheel")
+    ap.add_argument("piezo")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--scales", type=float, nargs="+", default=list(SCALES))
+    ap.add_argument("--mesh", default=None, help="params/piezo_mesh.toml (sizes at h = 1)")
+    ap.add_argument("--full", action="store_true",
+                    help="solve the full ring instead of the cyclic sector (slow)")
+    ap.add_argument("--production-h", type=float, default=None,
+                    help="also solve the full ring at this member (PIEZO_H)")
+    ap.add_argument("--graded-scales", type=float, nargs="*", default=list(GRADED_SCALES),
+                    help="members of the edge-graded check family (none: skip)")
+    a = ap.parse_args(argv)
+    return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh, cyclic=not a.full,
+                production_h=a.production_h, graded_scales=tuple(a.graded_scales))
+
+
+if __name__ == "__main__":
+    raise SystemExit(run(cli))

@@ -1,0 +1,151 @@
+"""Piezoelectric shunt design and single-mode shunted responses (paper §2.6.1, eq 13-17).
+
+Single-mode model (Hagood & von Flotow, J. Sound Vib. 146(2) 1991 243-268;
+pipeline.piezo.fe eq 3 with one mode and one circuit): modal coordinate q,
+circuit voltage V, charge Q, shunt impedance Z(ω) (Ω),
+
+    q̈ + ω_E² q − θ V = f,     Q = C V + θ q,     V = −jω Z Q,
+
+so that, with the generalised coupling K² = θ²/(C ω_E²) = (ω_D² − ω_E²)/ω_E²
+(eq 16), the receptance is
+
+    H(ω) = q/f = 1 / (ω_E² − ω² + ω_E² K² · jωZC / (1 + jωZC)).      (S1)
+
+Short circuit Z = 0 gives ω_E, open circuit Z = ∞ gives ω_D = ω_E √(1 + K²).
+
+R shunt. Every curve |H(ω; R)| passes through the fixed point where the short-
+and open-circuit curves cross, ω*² = ω_E² (1 + K²/2), with |H| ω_E² = 2/K²; the
+optimum R puts the maximum there: R C ω* = 1 (derived from (S1); checked
+numerically in tests/test_shunt.py), so the optimal peak is 2/K² × static.
+Hagood & von Flotow's form is R = √(1 − k²)/(C ω) with the modal coupling
+k² = K²/(1 + K²) (= 1/(C ω_D) at ω = ω_E); the paper's eq 13 uses the material
+k31 and the target frequency (in Hz, times 2π: DESIGN.md §4).
+
+RL shunt (resonant). Electrical frequency ω_e = 1/√(L C), tuning δ = ω_e/ω_E,
+damping r = R C ω_E. Hagood & von Flotow: δ_opt = √(1 + K²),
+r_opt = √2 K/(1 + K²) (equal-height fixed points, Den Hartog-like); the
+paper's eq 15 prints δ = 1 + K², r = 2 √(K²/(1 + K²)³). In both,
+eq 14 corrected (DESIGN.md §4): R = r/(C ω_E), L = 1/(C (δ ω_E)²).
+
+Added damping. Eq 17 (half-power bandwidth): ζ = (ω_2 − ω_1)/(2 ω_n), ω_n the
+frequency of the maximum, ω_1, ω_2 where |H| = max/√2 (ill-defined for two
+peaks: we take the outermost crossings of the connected band around the
+maximum). Peak form: ζ_eq = 1/(2 max|H/H_static|).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from pipeline.core.errors import ParameterError
+
+
+def K2_from_frequencies(f_open: float, f_short: float) -> float:
+    """Return the generalised coupling K² = (ω_D² − ω_E²)/ω_E² (eq 16); any frequency unit."""
+    return (f_open**2 - f_short**2) / f_short**2
+
+
+def _positive(name: str, value: float) -> float:
+    v = float(value)
+    if not np.isfinite(v) or v <= 0:
+        raise ParameterError(f"{name} = {value!r} must be positive")
+    return v
+
+
+def R_shunt_paper(C: float, f_hz: float, k31_sq: float) -> float:
+    """Paper eq 13: R = √(1 − k31²)/(C^S 2π f) (Ω); k31² the material coupling."""
+    C, f_hz = _positive("C_F", C), _positive("f_hz", f_hz)
+    return np.sqrt(1.0 - k31_sq) / (C * 2 * np.pi * f_hz)
+
+
+def R_shunt_hvf(C: float, omega_E: float, K2: float) -> float:
+    """Hagood & von Flotow: R = √(1 − k²)/(C ω_E), k² = K²/(1 + K²) (Ω)."""
+    C, omega_E = _positive("C_F", C), _positive("omega_E", omega_E)
+    k2 = K2 / (1.0 + K2)
+    return np.sqrt(1.0 - k2) / (C * omega_E)
+
+
+def R_shunt_exact(C: float, omega_E: float, K2: float) -> float:
+    """Single-mode optimum of (S1): R C ω* = 1, ω* = ω_E √(1 + K²/2) (Ω)."""
+    C, omega_E = _positive("C_F", C), _positive("omega_E", omega_E)
+    return 1.0 / (C * omega_E * np.sqrt(1.0 + K2 / 2))
+
+
+def RL_tuning(K2: float, variant: str = "hvf") -> tuple[float, float]:
+    """Return (δ_opt, r_opt) of eq 15: ``hvf`` (Hagood & von Flotow) or ``paper`` (as printed)."""
+    K2 = _positive("K2", K2)
+    if variant == "hvf":
+        return np.sqrt(1.0 + K2), np.sqrt(2.0 * K2) / (1.0 + K2)
+    if variant == "paper":
+        return 1.0 + K2, 2.0 * np.sqrt(K2 / (1.0 + K2) ** 3)
+    raise ParameterError(f"RL tuning variant {variant!r} must be 'hvf' or 'paper'")
+
+
+def RL_shunt(C: float, omega_E: float, K2: float, variant: str = "hvf") -> tuple[float, float]:
+    """Return (R (Ω), L (H)) by eq 14 corrected: R = r/(C ω_E), L = 1/(C (δ ω_E)²)."""
+    C, omega_E = _positive("C_F", C), _positive("omega_E", omega_E)
+    delta, r = RL_tuning(K2, variant)
+    return r / (C * omega_E), 1.0 / (C * (delta * omega_E) ** 2)
+
+
+def admittance(R: float | np.ndarray, L: float | np.ndarray | None = None) -> Callable:
+    """Return ω ↦ Y = 1/(R + jωL) (S) per circuit; R, L > 0 (L omitted or 0: R shunt).
+
+    ``np.inf`` for R means open circuit (Y = 0).
+    """
+    R = np.atleast_1d(np.asarray(R, dtype=float))
+    L = np.zeros_like(R) if L is None else np.asarray(L, dtype=float) * np.ones_like(R)
+    if np.any(~(R > 0)):
+        raise ParameterError(f"shunt resistance R = {R[~(R > 0)][0]} Ω must be positive")
+    if np.any(~(L >= 0)) or np.any(~np.isfinite(L)):
+        raise ParameterError(f"shunt inductance L = {L[~(L >= 0)][0]} H must be positive")
+
+    def Y(w):
+        Z = R + 1j * w * L
+        return np.where(np.isinf(R), 0.0, 1.0 / np.where(np.isinf(R), 1.0, Z))
+
+    return Y
+
+
+def single_mode_receptance(omega: np.ndarray, omega_E: float, K2: float, Z,
+                           zeta: float = 0.0, C: float = 1.0) -> np.ndarray:
+    """Return H(ω) of (S1) (per unit modal mass: m/N · kg), with structural viscous ζ.
+
+    ``Z`` is a callable ω ↦ impedance (Ω) or a constant; C the capacitance (F)
+    the impedance is referred to.
+    """
+    omega = np.asarray(omega, dtype=float)
+    z = np.asarray(Z(omega) if callable(Z) else Z * np.ones_like(omega), dtype=complex)
+    jwzc = 1j * omega * z * C
+    elec = np.where(np.isinf(z.real), 1.0 + 0j, jwzc / np.where(np.isinf(z.real), 1.0, 1.0 + jwzc))
+    return 1.0 / (omega_E**2 - omega**2 + 2j * zeta * omega_E * omega + omega_E**2 * K2 * elec)
+
+
+def half_power_damping(omega: np.ndarray, H: np.ndarray) -> tuple[float, float, float, float]:
+    """Eq 17 on a sampled response: return (ζ, ω_1, ω_2, ω_n).
+
+    ω_n: the frequency of max|H|; ω_1, ω_2: the crossings of max/√2 bounding
+    the connected band above that level around ω_n (linear interpolation).
+    Raises if the band reaches the ends of the sampled range.
+    """
+    a = np.abs(H)
+    n = int(np.argmax(a))
+    level = a[n] / np.sqrt(2.0)
+    lo = n
+    while lo > 0 and a[lo - 1] >= level:
+        lo -= 1
+    hi = n
+    while hi < len(a) - 1 and a[hi + 1] >= level:
+        hi += 1
+    if lo == 0 or hi == len(a) - 1:
+        raise ValueError("half-power band not contained in the frequency range; widen it")
+    w1 = np.interp(level, [a[lo - 1], a[lo]], [omega[lo - 1], omega[lo]])
+    w2 = np.interp(level, [a[hi + 1], a[hi]], [omega[hi + 1], omega[hi]])
+    return (w2 - w1) / (2 * omega[n]), w1, w2, omega[n]
+
+
+def peak_damping(H: np.ndarray, H_static: float) -> float:
+    """Return ζ_eq = 1/(2 max|H/H_static|) (exact for a viscously damped single mode)."""
+    return 1.0 / (2.0 * np.max(np.abs(np.asarray(H) / H_static)))

@@ -1,0 +1,356 @@
+r"""Squeal regimes: where the friction instability is absent, wheel-led or rail-led.
+
+Physics card
+------------
+The squeal system of pipeline.squeal.stage (wheel eq 2-3, track eq 4-5, contact eq
+6-10) linearised about the steady curving state, x' = (A + B J C) x with the
+contact Jacobian
+
+    J = [[c, μ2(γ2) k_h], [0, k_h]],     c = N (dμ2/dγ)(γ2) / V   (N s/m),
+
+acting on (Δv2, Δy3). Its eigenvalues λ = σ + iω decide the linear outcome:
+σ > 0 grows (squeal), and the eigenvector of the fastest root says who moves.
+
+The map sweeps the friction slope dμ2/dγ at γ2 (pipeline.squeal.operating_point: each
+slope is reached within eq 7-9 by the creep reduction factor that gives it,
+so K, Γ2 and μ2(γ2) are those of one consistent law) across the range from
+eq 7-9's saturated value to beyond Table 1's printed +11.7, for each lateral
+rail model (head_roll, bending_only, rigid) and each shunt state (none; every
+scenario by the paper's method, i.e. added modal damping; every scenario with
+its circuits as states, pipeline.scenarios.coupled). Per point, of the oscillatory
+root with the largest σ:
+
+* ``sigma_max_per_s``, ``f_fastest_hz``;
+* ``vr_over_vw`` = |v2 rail| / |v2 wheel| at the contact in its eigenvector;
+* ``label_fastest``: ``rail`` when the rail moves more than the wheel
+  (vr_over_vw > 1), otherwise the wheel mode (m_n[_family]) with the largest
+  share of the eigenvector's wheel modal energy ω²|q|² + |q̇|²;
+* ``regime``: ``stable`` (σ ≤ 0), ``wheel`` (wheel-led) or ``rail`` (rail-led);
+* ``rail_margin`` = max(0, −c) · max_ω Re Y_rail(ω): the rail alone, the wheel
+  held still, is unstable under the friction damper where |c| Re Y_rail > 1
+  (Nyquist criterion for 1 + c Y_rail = 0, pipeline.squeal.stage.rail_friction_eigenvalues);
+  Y_rail is the lateral point mobility of the rail model's state space, on
+  a log grid 20 Hz-12 kHz.
+
+The fastest root's eigenvector comes from two steps of inverse iteration on
+its eigenvalue (the eigenvalues alone are three times cheaper than the full
+eigendecomposition; tests compare with numpy's eigenvectors).
+
+The same linear analysis runs inside every transient (``linear.json``); the map
+is the check that the operating cases sit where the map says
+(``summary.json``: ``consistent_*``).
+
+Outputs: ``results/regimes/map.json`` (``rows``: one dict per point),
+``results/regimes/summary.json`` (per rail model and shunt state the slope
+windows of wheel-led and rail-led squeal and the stability boundary, and the
+points of the two operating cases), the figure (pipeline.squeal.fig24_regimes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.squeal import operating_point as opmod
+from pipeline.squeal import stage as squeal
+from pipeline.core.cli import run
+from pipeline.core.io import provenance, read_json, read_npz, write_json
+from pipeline.core.parallel import fork_map, openblas_threads
+from pipeline.core.progress import Progress
+
+#: the map's slope grid: fine where the regimes change, coarse on the rising branch
+SLOPE_GRID = np.concatenate([np.arange(-9.4, 2.0, 0.2), np.arange(2.0, 12.01, 1.0)])
+#: range of the reduction factor on Kalker's coefficient in Polach's creep-force method
+#: (O. Polach, Wear 258 (2005) 992-1000: about 0.3 wet to 1.0 dry)
+POLACH_RANGE = (0.3, 1.0)
+#: frequency grid of the rail margin (Hz)
+RAIL_MARGIN_F_HZ = np.geomspace(20.0, 12e3, 1500)
+
+
+@dataclass
+class Variant:
+    """One (rail model, shunt state) of the map: the slope-independent parts."""
+
+    rail_model: str
+    shunt: str
+    model: squeal.Model
+    rs: squeal.RealSystem
+    max_re_y_rail: float
+
+
+def _rail_max_re_y(track: squeal.Track) -> float:
+    if track.A_lat.shape[0] == 0:
+        return 0.0
+    return float(np.max(squeal.rail_mobility(track, RAIL_MARGIN_F_HZ).real))
+
+
+def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MODELS):
+    """Every (rail model, shunt state) as a :class:`Variant`.
+
+    ``scenarios``: {name: {"added": resolved scenario dict or None,
+    "wheel_ss": coupled state space dict or None}}.
+    """
+    op = squeal.operating_point(p)
+    base = squeal.as_printed_contact(p)
+    f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
+    wheels = {"none": squeal.load_wheel(modes, f_max, None, None, f_min, op.eq1_factor)}
+    for name, sc in scenarios.items():
+        if sc.get("added") is not None:
+            wheels[f"{name}:added"] = squeal.load_wheel(
+                modes, f_max, sc["added"], None, f_min, op.eq1_factor
+            )
+        if sc.get("wheel_ss") is not None and op.eq1_factor == 1.0:
+            # (a coupled state space carries eq 1's damping as zeta: pipeline.scenarios.coupled)
+            ss = sc["wheel_ss"]
+            w = squeal.load_wheel(modes, f_max, None, ss, f_min, op.eq1_factor)
+            w.f_hz = np.asarray(ss["f_hz"], float)[w.index]
+            wheels[f"{name}:coupled"] = w
+    out = []
+    for rail in rail_models:
+        track = squeal.load_track(track_arrays, rail)
+        margin = _rail_max_re_y(track)
+        for shunt, wheel in wheels.items():
+            model = squeal.Model(wheel, track, base, p["contact.vertical_law"])
+            out.append(Variant(rail, shunt, model, squeal.real_system(model), margin))
+    return out
+
+
+def fastest_root(model: squeal.Model, rs: squeal.RealSystem, J: np.ndarray) -> dict:
+    """Return the oscillatory root of x' = (A + B J C) x with the largest growth rate."""
+    Acl = rs.A + rs.B @ J @ rs.C[:2]
+    lam = np.linalg.eigvals(Acl)
+    osc = lam[lam.imag > 2 * np.pi * 1.0]
+    L = osc[np.argmax(osc.real)]
+    # two steps of inverse iteration, shifted a hair off the eigenvalue
+    M = Acl - (L + 1e-9 * abs(L)) * np.eye(Acl.shape[0])
+    v = np.linalg.solve(M, np.ones(Acl.shape[0], complex))
+    v = np.linalg.solve(M, v / np.linalg.norm(v))
+    v /= np.linalg.norm(v)
+    y = rs.C @ v
+    vw, vr = abs(y[2]), abs(y[4])
+    n, w = model.wheel.n, model.wheel.omega
+    e = np.abs(v[:n]) ** 2 + (w * np.abs(v[n : 2 * n])) ** 2
+    ratio = float(vr / vw) if vw > 0 else float("inf")
+    return {
+        "sigma_max_per_s": float(L.real),
+        "f_fastest_hz": float(L.imag / (2 * np.pi)),
+        "vr_over_vw": ratio,
+        "wheel_mode_fastest": model.wheel.labels[int(np.argmax(e))],
+        "n_unstable": int(np.count_nonzero(osc.real > 0)),
+    }
+
+
+def regime(row: dict) -> str:
+    """``stable``, ``wheel`` (wheel-led) or ``rail`` (rail-led), module card."""
+    if row["sigma_max_per_s"] <= 0:
+        return "stable"
+    return "rail" if row["vr_over_vw"] > 1.0 else "wheel"
+
+
+def evaluate(v: Variant, slope: float, base) -> dict:
+    """One map point: the variant at friction slope ``slope`` (row of ``map.json``)."""
+    k = opmod.creep_factor_for_slope(base, slope)
+    c_state = opmod.with_creep_factor(base, k)
+    model = replace(v.model, contact=c_state)
+    J = squeal.contact_jacobian(model)  # [[c, μ2 k_h], [0, k_h]]
+    c = float(J[0, 0])
+    r = fastest_root(model, v.rs, J)
+    row = {
+        "slope": float(slope),  # reached within eq 7-9 to brentq's 1e-13 (tests)
+        "creep_reduction_factor": float(k),
+        "c_N_s_per_m": float(c),
+        "rail_model": v.rail_model,
+        "shunt": v.shunt,
+        **r,
+        "rail_margin": float(max(0.0, -c) * v.max_re_y_rail),
+    }
+    row["label_fastest"] = "rail" if row["vr_over_vw"] > 1.0 else row["wheel_mode_fastest"]
+    row["regime"] = regime(row)
+    return row
+
+
+def slopes_with(marks: dict[str, float], grid=SLOPE_GRID) -> np.ndarray:
+    """Return the grid with the marked slopes (operating cases, Table 1) added, sorted, unique."""
+    # (+ 0.0 turns the −0.0 that rounding leaves of the grid's ~1e-15 into 0.0)
+    return np.unique(np.round(np.concatenate([grid, list(marks.values())]), 12)) + 0.0
+
+
+def _single_blas_thread():
+    openblas_threads(1).__enter__()  # for the life of the worker (pipeline.core.parallel)
+
+
+def compute(vs: list[Variant], slopes, base, progress=None, workers: int = 2) -> list[dict]:
+    """Every variant at every slope, ``workers`` variants at a time (forked processes).
+
+    The eigenvalue problems have 200-400 states: each worker runs OpenBLAS on one
+    thread (pipeline.core.parallel); the rows are those of the serial loop, in its order.
+    """
+    def one(i):
+        return [evaluate(vs[i], float(s), base) for s in slopes]
+
+    done = fork_map(one, list(range(len(vs))), workers,
+                    progress=(lambda _i: progress()) if progress is not None else None,
+                    init=_single_blas_thread)
+    return [r for part in done for r in part]
+
+
+def windows(rows: list[dict]) -> dict:
+    """Per (rail, shunt): slope ranges of each regime and the stability boundary."""
+    out = {}
+    keys = sorted({(r["rail_model"], r["shunt"]) for r in rows})
+    for rail, shunt in keys:
+        sel = sorted((r for r in rows if r["rail_model"] == rail and r["shunt"] == shunt),
+                     key=lambda r: r["slope"])
+        tag = f"{rail}__{shunt}"
+        for reg in ("wheel", "rail"):
+            s = [r["slope"] for r in sel if r["regime"] == reg]
+            out[f"{tag}__{reg}_led_slope_min"] = min(s) if s else None
+            out[f"{tag}__{reg}_led_slope_max"] = max(s) if s else None
+        unstable = [r["slope"] for r in sel if r["regime"] != "stable"]
+        # squeal stops above this slope (the largest unstable slope of the grid)
+        out[f"{tag}__squeal_slope_max"] = max(unstable) if unstable else None
+    return out
+
+
+def damping_reading_effect(modes, track_arrays, scs, base, cases: dict) -> dict:
+    """Return the fastest root of each case under both readings of eq 1 (η as ζ, η as loss factor).
+
+    Keys ``<case>__<shunt>__<reading>__sigma_max_per_s`` (and ``__label_fastest``,
+    ``__regime``) at the case's own slope and rail model, for no shunt and each
+    scenario by added damping (a coupled state space has eq 1 built in as ζ).
+    """
+    out = {}
+    for tag, p in cases.items():
+        slope = squeal.contact_from_params(p).slope_0
+        rail = squeal.operating_point(p).rail_model
+        for reading in opmod.WHEEL_DAMPING:
+            q = dict(p)
+            q["operating_point.wheel_damping"] = reading
+            for v in variants(modes, track_arrays, q, scs, rail_models=(rail,)):
+                if v.shunt.endswith(":coupled"):  # built with eq 1 as zeta: like with like
+                    continue
+                r = evaluate(v, slope, base)
+                key = f"{tag}__{v.shunt}__{reading}"
+                out[f"{key}__sigma_max_per_s"] = r["sigma_max_per_s"]
+                out[f"{key}__f_fastest_hz"] = r["f_fastest_hz"]
+                out[f"{key}__label_fastest"] = r["label_fastest"]
+                out[f"{key}__regime"] = r["regime"]
+    return out
+
+
+def load_scenarios(names, results: Path) -> dict:
+    """Return the resolved scenario files and coupled state spaces of ``results`` for ``names``.
+
+    Both are required for every named scenario (a missing one is a one-line error,
+    not a silently shorter map).
+    """
+    out = {}
+    for name in names:
+        tree = read_json(results / "scenarios" / f"{name}.json")
+        tree = {k: v for k, v in tree.items() if not str(k).startswith("_")}
+        added = squeal.parse_added_damping(tree)
+        ss_path = results / "coupled" / name / "wheel_ss.npz"  # required: a one-line error
+        arr, _ = read_npz(ss_path)  # names the missing file and its make target
+        ss = {k: arr[k] for k in ("A", "B", "C_disp", "C_vel", "A_qdd", "B_qdd", "f_hz")}
+        out[name] = {"added": added, "wheel_ss": ss, "files": [ss_path]}
+    return out
+
+
+def main(modes, track, params, case, output, scenarios=(), results=Path("results"),
+         bench=None, workers: int = 2) -> Path:
+    """Compute the map; write ``map.json`` and ``summary.json`` into ``output``."""
+    t0 = time.perf_counter()
+    modes_arr, _ = read_npz(modes)
+    p = squeal.with_contact_point(squeal.load_params(params), modes_arr, str(modes))
+    p_case = squeal.with_contact_point(squeal.load_params(params, case), modes_arr, str(modes))
+    base = squeal.as_printed_contact(p)
+    track_arr, _ = read_npz(track)
+    scs = load_scenarios(scenarios, Path(results))
+    as_printed = squeal.contact_from_params(p)
+    paper = squeal.contact_from_params(p_case)
+    marks = {"as_printed": as_printed.slope_0, "paper_case": paper.slope_0,
+             "table1": p["curving.friction_slope_table1"]}
+    vs = variants(modes_arr, track_arr, p, scs)
+    slopes = slopes_with(marks)
+    t1 = time.perf_counter()
+    with Progress("regime map", len(vs)) as prog:
+        rows = compute(vs, slopes, base, prog.update, workers)
+    wall = time.perf_counter() - t1
+    op_p, op_c = squeal.operating_point(p), squeal.operating_point(p_case)
+    summ = {
+        "as_printed_slope": as_printed.slope_0,
+        "as_printed_creep_reduction_factor": opmod.creep_factor(base, as_printed),
+        "as_printed_rail_model": op_p.rail_model,
+        "paper_case_name": p_case["case.name"],
+        "paper_case_slope": paper.slope_0,
+        "paper_case_creep_reduction_factor": opmod.creep_factor(base, paper),
+        "paper_case_rail_model": op_c.rail_model,
+        "paper_case_creep_factor_in_polach_range": bool(
+            POLACH_RANGE[0] <= opmod.creep_factor(base, paper) <= POLACH_RANGE[1]),
+        "paper_case_wheel_damping": op_c.wheel_damping,
+        "table1_slope": marks["table1"],
+        "table1_creep_reduction_factor": opmod.creep_factor_for_slope(base, marks["table1"]),
+        "n_points": len(rows),
+        "n_slopes": int(len(slopes)),
+        "slope_min": float(slopes.min()),
+        "slope_max": float(slopes.max()),
+        "map_wall_s": wall,
+    }
+    for tag, rail in (("as_printed", op_p.rail_model), ("paper_case", op_c.rail_model)):
+        s0 = marks[tag]
+        for r in rows:
+            if r["rail_model"] == rail and abs(r["slope"] - s0) < 1e-9:
+                key = f"{tag}__{r['shunt']}"
+                summ[f"{key}__sigma_max_per_s"] = r["sigma_max_per_s"]
+                summ[f"{key}__f_fastest_hz"] = r["f_fastest_hz"]
+                summ[f"{key}__label_fastest"] = r["label_fastest"]
+                summ[f"{key}__regime"] = r["regime"]
+                summ[f"{key}__vr_over_vw"] = r["vr_over_vw"]
+    summ.update(windows(rows))
+    summ.update(damping_reading_effect(modes_arr, track_arr, scs, base,
+                                       {"as_printed": p, "paper_case": p_case}))
+    inputs = [params, case, modes, track] + [
+        results / "scenarios" / f"{n}.json" for n in scenarios
+    ] + [f for sc in scs.values() for f in sc["files"]]
+    prov = provenance(inputs, {"as_printed": op_p.as_dict(), "paper_case": op_c.as_dict(),
+                               "scenarios": list(scenarios)})
+    out = Path(output)
+    write_json(out / "map.json", {"rows": rows, "marks": marks}, prov)
+    if bench is not None:
+        write_json(Path(bench), {"regimes_wall_s": time.perf_counter() - t0,
+                                 "map_wall_s": wall, "n_points": len(rows),
+                                 "points_per_s": len(rows) / wall, "workers": workers,
+                                 "load_average_1_5_15": list(os.getloadavg())}, prov)
+    return write_json(out / "summary.json", summ, prov)
+
+
+def cli(argv: list[str] | None = None) -> None:
+    """Command line: ``python -m pipeline.squeal.regimes --modes ... -o results/regimes``."""
+    ap = argparse.ArgumentParser(prog="python -m pipeline.squeal.regimes", description=__doc__.split(
+        "\n")[0])
+    ap.add_argument("--modes", required=True, help="results/modal/modes.npz")
+    ap.add_argument("--track", required=True, help="results/track/statespace.npz")
+    ap.add_argument("--params", required=True, help="params/curving.toml (the as-printed case)")
+    ap.add_argument("--operating-point", required=True,
+                    help="the paper case's operating case file (params/paper_case.toml)")
+    ap.add_argument("--scenarios", nargs="*", default=[],
+                    help="shunted scenario names (results/scenarios/<name>.json, "
+                    "results/coupled/<name>/wheel_ss.npz)")
+    ap.add_argument("--results", default="results", help="results folder of the scenarios")
+    ap.add_argument("-o", "--output", required=True, help="results/regimes")
+    ap.add_argument("--workers", type=int, default=2,
+                    help="variants solved at a time in forked processes (1: serial)")
+    ap.add_argument("--bench", default=None,
+                    help="also write timings here (results/bench/regimes.json)")
+    a = ap.parse_args(argv)
+    main(a.modes, a.track, a.params, a.operating_point, a.output, a.scenarios,
+         Path(a.results), a.bench, a.workers)
+
+
+if __name__ == "__main__":
+    raise SystemExit(run(cli))

@@ -1,0 +1,428 @@
+"""Parameter studies on a Dask cluster: squeal occurrence maps and shunt detuning.
+
+Physics card
+------------
+Each point of a study is the linear stability analysis of [D] (pipeline.squeal.stage,
+``stability``): the wheel (eq 2-3) + track (eq 4-5) + contact (eq 6-10) system
+linearised about the steady curving state, whose complex eigenvalues λ give the
+growth rate σ = Re λ (1/s) and frequency Im λ/2π (Hz) of each mode. A point
+*squeals* when an oscillatory eigenvalue of the coupled system has σ > 0 (the
+transient's early exponential growth; [D] checks the two agree within 10 %).
+
+Studies
+-------
+``curving``  creepage γ2 × train speed V (the two curving inputs of Table 1 and
+             §3 that set the friction law's operating point, eq 7-9), per
+             scenario with the paper's method (bare modes + added damping from
+             the resolved scenario). Metrics: ``sigma_max_per_s`` (largest
+             growth rate), ``f_squeal_hz`` (its frequency), ``n_unstable``,
+             ``squeal`` (1/0), ``sigma_per_s_<m>_<n>`` (largest σ of the
+             eigenvalues dominated by axial mode (m, n), for (0,0), (2,0), (3,0)).
+``detuning`` each shunted scenario's inductances × (1 + δ), δ ∈ [−5 %, +5 %]:
+             the fully coupled wheel + circuits (pipeline.scenarios.coupled).
+             Metrics per (2,0), (3,0): ``zeta_least_<m>_<n>``, the least
+             eigenvalue damping of the free wheel + circuits near the mode (the
+             squeal-relevant one; maximal where the two RL eigenvalues
+             coalesce, slightly below Hagood's L), ``zeta_eq_<m>_<n>`` =
+             1/(2 max|H/H_static|) of the modal receptance (the quantity
+             Hagood & von Flotow's tuning maximises); and ``sigma_max_per_s``
+             of the squeal system with that wheel. The paper's method cannot see detuning
+             (its added damping is fixed), so this is where it is blind.
+
+Execution: the client reads the inputs once into a plain dict of arrays (the
+*context*), scatters it to the workers, and maps :func:`evaluate` over the
+points; so a remote cluster needs no access to the files. ``--scheduler
+tcp://host:port`` uses an existing cluster, the default a ``LocalCluster``,
+``--serial`` no Dask at all. Results are sorted by point index, so the table is
+the same whichever way it was computed. Outputs: a tidy CSV (one row per point
+and metric), a JSON beside it (provenance and the CSV's SHA-256), a map figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io as _io
+import itertools
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.core.cli import run
+from pipeline.core.errors import ParameterError, ResultError
+from pipeline.core.io import atomic_path, provenance, read_json, read_npz, write_json
+from pipeline.core.progress import Progress
+
+MODE_KEYS = ("f_hz", "zeta", "m_nd", "n_nc", "family", "phi_contact")
+
+
+# --------------------------------------------------------------------- context
+def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=None,
+            free_wheel_path=None, case_path=None) -> dict:
+    """Read every input once into plain arrays and dicts (picklable, file-free).
+
+    ``case_path``: an operating case file (pipeline.squeal.operating_point). Its creep
+    reduction factor, found at Table 1's state, is held fixed over the sweep (a
+    property of the surfaces), so the slope varies with γ2 and V as eq 7-9 say.
+    """
+    from pipeline.squeal import operating_point as opmod
+    from pipeline.squeal import stage as squeal
+
+    modes, _ = read_npz(modes_path)
+    p = squeal.with_contact_point(squeal.load_params(curving_path, case_path), modes,
+                                  str(modes_path))
+    ctx: dict[str, Any] = {
+        "modes": {k: np.asarray(modes[k]) for k in MODE_KEYS},
+        "params": p,
+        "creep_factor": opmod.creep_factor(squeal.as_printed_contact(p),
+                                           squeal.contact_from_params(p)),
+        "track": None, "coupling": None, "free_wheel": None, "scenarios": {},
+        "inputs": [str(modes_path), str(curving_path)]
+        + ([str(case_path)] if case_path is not None else []),
+    }
+    if track_path is not None:
+        arr, _ = read_npz(track_path)
+        ctx["track"] = {k: np.asarray(arr[k]) for k in arr}
+        ctx["inputs"].append(str(track_path))
+    if coupling_path is not None:
+        arr, _ = read_npz(coupling_path)
+        keys = ("f_short_hz", "m_nd", "n_nc", "family", "phi_contact", "Theta", "CS_F",
+                "CS_matrix_F")
+        ctx["coupling"] = {k: np.asarray(arr[k]) for k in keys if k in arr}
+        ctx["inputs"].append(str(coupling_path))
+    if free_wheel_path is not None:
+        arr, _ = read_npz(free_wheel_path)
+        ctx["free_wheel"] = {k: np.asarray(arr[k]) for k in ("f_hz", "m_nd", "n_nc", "family")}
+        ctx["inputs"].append(str(free_wheel_path))
+    for p in scenario_jsons:
+        d = read_json(p)
+        ctx["scenarios"][d["scenario"]] = {k: v for k, v in d.items() if not k.startswith("_")}
+        ctx["inputs"].append(str(p))
+    if not ctx["scenarios"]:
+        raise ParameterError("sweep: no scenario given (results/scenarios/<name>.json)")
+    return ctx
+
+
+def _added(sc: dict) -> dict[str, float]:
+    from pipeline.scenarios.resolve import zeta_added_from
+
+    return {f"{m}_{n}": z for (m, n), z in zeta_added_from(sc).items()}
+
+
+def _model(ctx: dict, scenario: str, gamma2: float, speed: float, wheel_ss: dict | None = None):
+    from pipeline.squeal import operating_point as opmod
+    from pipeline.squeal import stage as squeal
+
+    p = dict(ctx["params"])
+    p["curving.lateral_creepage"] = float(gamma2)
+    p["curving.speed_m_s"] = float(speed)
+    op = squeal.operating_point(p)
+    contact = opmod.with_creep_factor(squeal.as_printed_contact(p), ctx["creep_factor"])
+    f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
+    added = None if wheel_ss is not None else _added(ctx["scenarios"][scenario])
+    wheel = squeal.load_wheel(ctx["modes"], f_max, added, wheel_ss, f_min, op.eq1_factor)
+    if wheel_ss is not None:
+        wheel.f_hz = np.asarray(wheel_ss["f_hz"], float)[wheel.index]
+    track = (squeal.Track.rigid() if ctx["track"] is None
+             else squeal.load_track(ctx["track"], op.rail_model))
+    return squeal.Model(wheel, track, contact, p["contact.vertical_law"])
+
+
+#: ``regime_code`` of a sweep point (pipeline.squeal.regimes.regime)
+REGIME_CODE = {"stable": 0.0, "wheel": 1.0, "rail": 2.0}
+
+
+def _stability_metrics(model) -> dict[str, float]:
+    from pipeline.squeal import regimes
+    from pipeline.squeal import stage as squeal
+
+    eig = squeal.stability(model)
+    wheel = [e for e in eig if e["f_hz"] > 1.0]
+    top = max(wheel, key=lambda e: e["sigma_per_s"]) if wheel else None
+    unstable = [e for e in wheel if e["sigma_per_s"] > 0]
+    out = {"sigma_max_per_s": top["sigma_per_s"] if top else float("nan"),
+           "f_squeal_hz": top["f_hz"] if top else float("nan"),
+           "n_unstable": float(len(unstable)), "squeal": float(bool(unstable))}
+    # who leads the fastest root: its eigenvector's rail/wheel lateral velocity ratio
+    fr = regimes.fastest_root(model, squeal.real_system(model), squeal.contact_jacobian(model))
+    out["vr_over_vw"] = fr["vr_over_vw"]
+    out["regime_code"] = REGIME_CODE[regimes.regime(fr)]
+    for lab in ("0_0", "2_0", "3_0"):   # the paper's squealing modes (§4.1)
+        own = [e["sigma_per_s"] for e in wheel if e["mode"] == lab]
+        if own:
+            out[f"sigma_per_s_{lab}"] = max(own)
+    return out
+
+
+def _coupled(ctx: dict, scenario: str, detune_L: float):
+    from pipeline.scenarios import coupled as cs
+
+    sc = ctx["scenarios"][scenario]
+    if ctx["coupling"] is None:
+        raise ResultError("sweep detuning: needs results/piezo/coupling.npz (--coupling)")
+    R = np.array([np.inf if v == "inf" else float(v) for v in sc["R_ohm"]])
+    L = np.asarray(sc["L_H"], float) * detune_L
+    keep = cs.retained(ctx["modes"], ctx["params"]["simulation.f_max_hz"])
+    return cs.wheel_model(ctx["modes"], ctx["coupling"], R, L, keep,
+                          free_wheel=ctx.get("free_wheel"))
+
+
+def evaluate(ctx: dict, task: dict) -> dict:
+    """Metrics of one sweep point (pure: the same task gives the same numbers)."""
+    from pipeline.scenarios import coupled as cs
+
+    study, s = task["study"], task["scenario"]
+    p = ctx["params"]
+    if study == "curving":
+        out = _stability_metrics(_model(ctx, s, task["gamma2"], task["speed_m_s"]))
+    elif study == "detuning":
+        b, f = _coupled(ctx, s, task["detune_L"])
+        ss = {"A": b.A, "B": b.B, "C_disp": b.C_disp, "C_vel": b.C_vel, "A_qdd": b.A_qdd,
+              "B_qdd": b.B_qdd, "f_hz": f}
+        out = _stability_metrics(_model(ctx, s, p["curving.lateral_creepage"],
+                                        p["curving.speed_m_s"], ss))
+        m = ctx["modes"]
+        for lab in ("2_0", "3_0"):
+            mm, nn = (int(x) for x in lab.split("_"))
+            hit = np.flatnonzero((m["m_nd"] == mm) & (m["n_nc"] == nn)
+                                 & (np.asarray(m["family"]).astype(str) == "axial"))
+            if hit.size:
+                i = int(hit[0])
+                out[f"zeta_least_{lab}"] = cs.least_damping(b, f, i)
+                zeta = np.asarray(m["zeta"], float)
+                out[f"zeta_eq_{lab}"] = cs.zeta_eq_frf(f, zeta, b.Theta, b.CS_F, b.R_ohm, b.L_H, i)
+    else:
+        raise ParameterError(f"sweep: unknown study {study!r} (curving | detuning)")
+    return {"index": task["index"], **{k: v for k, v in task.items() if k != "index"}, **out}
+
+
+def grid(study: str, scenarios: list[str], **axes) -> list[dict]:
+    """Points of a study: the Cartesian product of its axes, numbered."""
+    if study == "curving":
+        pts = itertools.product(scenarios, axes["gamma2"], axes["speed_m_s"])
+        keys = ("scenario", "gamma2", "speed_m_s")
+    elif study == "detuning":
+        pts = itertools.product(scenarios, axes["detune_L"])
+        keys = ("scenario", "detune_L")
+    else:
+        raise ParameterError(f"sweep: unknown study {study!r} (curving | detuning)")
+    return [{"index": i, "study": study, **dict(zip(keys, (v if isinstance(v, str) else float(v)
+                                                        for v in pt), strict=True))}
+            for i, pt in enumerate(pts)]
+
+
+# --------------------------------------------------------------------- execution
+def run_serial(ctx: dict, tasks: list[dict], label: str = "sweep") -> list[dict]:
+    """Evaluate every point in this process."""
+    out = []
+    with Progress(label, len(tasks)) as prog:
+        for t in tasks:
+            out.append(evaluate(ctx, t))
+            prog.update(1)
+    return sorted(out, key=lambda r: r["index"])
+
+
+def run_dask(ctx: dict, tasks: list[dict], scheduler: str | None = None, n_workers: int = 2,
+             processes: bool = True, label: str = "sweep") -> list[dict]:
+    """Evaluate the points on a Dask cluster (``scheduler`` address, or a new LocalCluster)."""
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=processes,
+                               dashboard_address=":0", silence_logs=40)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler, timeout=30)
+    try:
+        ctx_f = client.scatter(ctx, broadcast=True)
+        futs = [client.submit(evaluate, ctx_f, t, pure=False) for t in tasks]
+        out = []
+        with Progress(f"{label} on {client.scheduler.address}", len(futs)) as prog:
+            for fut in as_completed(futs):
+                out.append(fut.result())
+                prog.update(1)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return sorted(out, key=lambda r: r["index"])
+
+
+# --------------------------------------------------------------------- outputs
+PARAM_COLS = ("study", "scenario", "gamma2", "speed_m_s", "detune_L")
+
+
+def tidy_rows(results: list[dict]) -> list[dict]:
+    """One row per (point, metric): index, parameters, metric, value."""
+    rows = []
+    for r in results:
+        params = {c: r.get(c, "") for c in PARAM_COLS}
+        for k, v in r.items():
+            if k in PARAM_COLS or k == "index":
+                continue
+            rows.append({"index": r["index"], **params, "metric": k, "value": float(v)})
+    return rows
+
+
+def csv_text(results: list[dict]) -> str:
+    """Return the tidy table as CSV text (values as repr: exact round trip)."""
+    buf = _io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=["index", *PARAM_COLS, "metric", "value"],
+                       lineterminator="\n")
+    w.writeheader()
+    for row in tidy_rows(results):
+        w.writerow({**row, "value": repr(row["value"])})
+    return buf.getvalue()
+
+
+def write_outputs(results: list[dict], output: str | Path, prov: dict,
+                  figure: str | Path | None = None) -> Path:
+    """Write the CSV, its JSON record (provenance + checksum) and the map figure."""
+    import hashlib
+
+    output = Path(output)
+    text = csv_text(results)
+    with atomic_path(output) as tmp:
+        tmp.write_text(text)
+    write_json(output.with_suffix(".json"),
+               {"csv": output.name, "csv_sha256": hashlib.sha256(text.encode()).hexdigest(),
+                "n_points": len(results)}, prov)
+    if figure is not None:
+        figure_map(results, figure)
+    return output
+
+
+def figure_map(results: list[dict], path: str | Path) -> None:
+    """Draw the study's map.
+
+    Curving: σ_max over γ2 × V per scenario (contour σ = 0: squeal boundary).
+    Detuning: least damping of (2,0), (3,0) and σ_max against the L factor.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    study = results[0]["study"]
+    scen = list(dict.fromkeys(r["scenario"] for r in results))
+    if study == "curving":
+        g = sorted({r["gamma2"] for r in results})
+        v = sorted({r["speed_m_s"] for r in results})
+        fig, axes = plt.subplots(1, len(scen), figsize=(3.8 * len(scen) + 1.2, 3.8), squeeze=False,
+                                 constrained_layout=True)
+        vals = np.array([r["sigma_max_per_s"] for r in results])
+        lim = max(np.nanmax(np.abs(vals)), 1e-9)
+        for ax, s in zip(axes[0], scen, strict=True):
+            Z = np.full((len(v), len(g)), np.nan)
+            for r in results:
+                if r["scenario"] == s:
+                    Z[v.index(r["speed_m_s"]), g.index(r["gamma2"])] = r["sigma_max_per_s"]
+            im = ax.pcolormesh(np.array(g) * 1e3, v, Z, shading="nearest", cmap="RdBu_r",
+                               vmin=-lim, vmax=lim)
+            if len(g) > 1 and len(v) > 1 and np.nanmin(Z) < 0 < np.nanmax(Z):
+                ax.contour(np.array(g) * 1e3, v, Z, levels=[0.0], colors="k", linewidths=1)
+            for code, mk, lab in ((1.0, "o", "wheel-led"), (2.0, "x", "rail-led")):
+                pts = [(r["gamma2"] * 1e3, r["speed_m_s"]) for r in results
+                       if r["scenario"] == s and r.get("regime_code") == code]
+                if pts:
+                    ax.plot(*zip(*pts, strict=True), mk, color="k", ms=4, mfc="none",
+                            ls="none", label=lab)
+            if ax is axes[0][0]:
+                ax.legend(fontsize=7, loc="upper right")
+            ax.set(title=s, xlabel="lateral creepage γ2 (10⁻³)", ylabel="train speed V (m/s)")
+        fig.colorbar(im, ax=axes[0].tolist(), label="largest growth rate σ (1/s); > 0: squeal")
+        fig.suptitle("Fig 22: squeal occurrence (linear stability) over creepage and speed; "
+                     "black line σ = 0; o wheel-led, x rail-led fastest root", fontsize=10)
+    else:
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
+        for s in scen:
+            rs = [r for r in results if r["scenario"] == s]
+            x = [100 * (r["detune_L"] - 1) for r in rs]
+            for lab, ls in (("2_0", "-"), ("3_0", "--")):
+                if f"zeta_least_{lab}" in rs[0]:
+                    a.plot(x, [r[f"zeta_least_{lab}"] for r in rs], ls, marker="o", ms=3,
+                           label=f"{s} ({lab.replace('_', ',')})")
+            b.plot(x, [r["sigma_max_per_s"] for r in rs], marker="o", ms=3, label=s)
+        a.set(xlabel="inductance detuning (%)", ylabel="least damping ratio ζ of the mode",
+              yscale="log", title="coupled wheel + circuits")
+        b.axhline(0, color="k", lw=0.8)
+        b.set(xlabel="inductance detuning (%)", ylabel="largest growth rate σ (1/s)",
+              title="squeal system (> 0: squeal)")
+        for ax in (a, b):
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7)
+    from pipeline.report.stage import _save
+
+    _save(fig, path)
+
+
+def _axis(text: str) -> np.ndarray:
+    """``lo:hi:n`` (inclusive, n points) or a comma list."""
+    try:
+        if ":" in text:
+            lo, hi, n = text.split(":")
+            return np.linspace(float(lo), float(hi), int(n))
+        return np.array([float(x) for x in text.split(",")])
+    except ValueError as exc:
+        raise ParameterError(f"sweep axis {text!r}: expected lo:hi:n or a,b,c") from exc
+
+
+def main(study, modes, track, params, scenario_jsons, output, coupling=None, figure=None,
+         scheduler=None, serial=False, n_workers=2, free_wheel=None, case=None, **axes) -> Path:
+    """Run one study and write its CSV, JSON and figure (``case``: operating case file)."""
+    ctx = context(modes, track, params, scenario_jsons, coupling, free_wheel, case)
+    names = list(ctx["scenarios"])
+    if study == "detuning":
+        names = [s for s in names if any(v != "inf" for v in ctx["scenarios"][s]["R_ohm"])]
+        if not names:
+            raise ParameterError("sweep detuning: no shunted scenario given")
+    tasks = grid(study, names, **axes)
+    for a, vals in axes.items():
+        if any(not math.isfinite(x) for x in vals):
+            raise ParameterError(f"sweep: axis {a} has non-finite values")
+    results = run_serial(ctx, tasks) if serial else run_dask(ctx, tasks, scheduler, n_workers)
+    executor = "serial" if serial else (scheduler or "LocalCluster")
+    from pipeline.squeal import stage as squeal
+
+    prov = provenance(ctx["inputs"], {"study": study, "executor": executor,
+                                      "operating_point":
+                                          squeal.operating_point(ctx["params"]).as_dict(),
+                                      "creep_reduction_factor": ctx["creep_factor"],
+                                      **{k: list(v) for k, v in axes.items()}})
+    return write_outputs(results, output, prov, figure)
+
+
+def cli(argv: list[str] | None = None) -> None:
+    """Command line: ``python -m pipeline.squeal.sweep {curving,detuning} ...``."""
+    ap = argparse.ArgumentParser(prog="python -m pipeline.squeal.sweep",
+                                 description=__doc__.split("\n")[0])
+    ap.add_argument("study", choices=("curving", "detuning"))
+    ap.add_argument("--modes", required=True)
+    ap.add_argument("--track", default=None, help="results/track/statespace.npz (omit: rigid rail)")
+    ap.add_argument("--params", required=True, help="params/curving.toml")
+    ap.add_argument("--operating-point", default=None,
+                    help="operating case file (params/paper_case.toml)")
+    ap.add_argument("--scenarios", nargs="+", required=True, help="results/scenarios/<name>.json")
+    ap.add_argument("--coupling", default=None, help="results/piezo/coupling.npz (detuning)")
+    ap.add_argument("--free-wheel", default=None,
+                    help="results/modal/modes_free_wheel.npz (the patches' frequency shift)")
+    ap.add_argument("--gamma", default="2e-3:10e-3:9", help="creepage axis lo:hi:n (curving)")
+    ap.add_argument("--speed", default="5:20:7", help="speed axis m/s lo:hi:n (curving)")
+    ap.add_argument("--detune", default="0.95:1.05:11", help="L factor axis lo:hi:n (detuning)")
+    ap.add_argument("--scheduler", default=None, help="tcp://host:port of an existing cluster")
+    ap.add_argument("--serial", action="store_true", help="no Dask: evaluate in this process")
+    ap.add_argument("--workers", type=int, default=2, help="LocalCluster workers")
+    ap.add_argument("--figure", default=None)
+    ap.add_argument("-o", "--output", required=True, help="tidy CSV")
+    a = ap.parse_args(argv)
+    axes = ({"gamma2": _axis(a.gamma), "speed_m_s": _axis(a.speed)} if a.study == "curving"
+            else {"detune_L": _axis(a.detune)})
+    main(a.study, a.modes, a.track, a.params, a.scenarios, a.output, a.coupling, a.figure,
+         a.scheduler, a.serial, a.workers, a.free_wheel, a.operating_point, **axes)
+
+
+if __name__ == "__main__":
+    raise SystemExit(run(cli))
