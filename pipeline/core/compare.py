@@ -1,0 +1,125 @@
+"""Compare two results trees number by number: ``python -m pipeline.core.compare REF NEW``.
+
+Every JSON file (every numeric leaf, except provenance, timings and memory) and
+every NPZ file (every numeric array) under REF is compared with the file of the
+same relative path under NEW. Two numbers agree when |a - b| <= rtol * scale,
+where scale is max(|a|, |b|) for a JSON number and the largest magnitude of the
+reference array for an NPZ array (so entries that are zero up to round-off are
+judged on the array's own scale). Strings, labels and booleans must be equal.
+Prints one line per disagreement and a count; exit code 1 if any.
+
+Used to show that a refactoring leaves every result unchanged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+SKIP_KEYS = ("_provenance",)
+# keys that measure the machine, not the physics
+SKIP_KEY_PARTS = ("wall_s", "wall", "peak_rss", "rss_gb", "load_average", "elapsed", "cpu_s",
+                  "seconds", "timestamp", "created")
+
+
+def _skip(key: str) -> bool:
+    return key in SKIP_KEYS or any(p in key for p in SKIP_KEY_PARTS)
+
+
+def compare_json(a, b, rtol: float, where: str, out: list[str]) -> int:
+    """Compare two decoded JSON values; append disagreements to out; return leaves compared."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        n = 0
+        for k in a:
+            if _skip(k):
+                continue
+            if k not in b:
+                out.append(f"{where}.{k}: missing in new")
+                continue
+            n += compare_json(a[k], b[k], rtol, f"{where}.{k}", out)
+        out.extend(f"{where}.{k}: only in new" for k in b if k not in a and not _skip(k))
+        return n
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            out.append(f"{where}: length {len(a)} vs {len(b)}")
+            return 1
+        return sum(compare_json(x, y, rtol, f"{where}[{i}]", out) for i, (x, y) in enumerate(zip(a, b)))
+    num = (int, float)
+    if isinstance(a, num) and isinstance(b, num) and not isinstance(a, bool) and not isinstance(b, bool):
+        fa, fb = float(a), float(b)
+        if math.isnan(fa) and math.isnan(fb):
+            return 1
+        if not abs(fa - fb) <= rtol * max(abs(fa), abs(fb)):
+            out.append(f"{where}: {a!r} vs {b!r}")
+        return 1
+    if a != b:
+        out.append(f"{where}: {a!r} vs {b!r}")
+    return 1
+
+
+def compare_npz(pa: Path, pb: Path, rtol: float, where: str, out: list[str]) -> int:
+    """Compare the arrays of two NPZ files; return the number of arrays compared."""
+    with np.load(pa, allow_pickle=False) as A, np.load(pb, allow_pickle=False) as B:
+        n = 0
+        for k in A.files:
+            if _skip(k):
+                continue
+            if k not in B.files:
+                out.append(f"{where}:{k}: missing in new")
+                continue
+            x, y = A[k], B[k]
+            n += 1
+            if x.shape != y.shape:
+                out.append(f"{where}:{k}: shape {x.shape} vs {y.shape}")
+            elif np.issubdtype(x.dtype, np.number) and np.issubdtype(y.dtype, np.number):
+                scale = float(np.nanmax(np.abs(x))) if x.size else 0.0
+                d = float(np.nanmax(np.abs(x - y))) if x.size else 0.0
+                if not d <= rtol * scale or not np.array_equal(np.isnan(x), np.isnan(y)):
+                    out.append(f"{where}:{k}: max |diff| {d:.3e} on scale {scale:.3e}")
+            elif not np.array_equal(x, y):
+                out.append(f"{where}:{k}: differs")
+        return n
+
+
+def compare_trees(ref: Path, new: Path, rtol: float) -> tuple[int, int, list[str]]:
+    """Return (files compared, values compared, disagreements) of two results trees."""
+    out: list[str] = []
+    files = values = 0
+    for pa in sorted(ref.rglob("*")):
+        if pa.suffix not in (".json", ".npz") or "bench" in pa.relative_to(ref).parts:
+            continue
+        rel = pa.relative_to(ref)
+        pb = new / rel
+        if not pb.exists():
+            out.append(f"{rel}: missing in new")
+            continue
+        files += 1
+        if pa.suffix == ".json":
+            values += compare_json(json.loads(pa.read_text()), json.loads(pb.read_text()), rtol,
+                                   str(rel), out)
+        else:
+            values += compare_npz(pa, pb, rtol, str(rel), out)
+    return files, values, out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line; exit code 1 when any value disagrees."""
+    ap = argparse.ArgumentParser(prog="python -m pipeline.core.compare", description=__doc__.split("\n")[0])
+    ap.add_argument("ref", type=Path, help="the reference results folder")
+    ap.add_argument("new", type=Path, help="the results folder to check")
+    ap.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
+    a = ap.parse_args(argv)
+    files, values, bad = compare_trees(a.ref, a.new, a.rtol)
+    for line in bad:
+        print(line)
+    print(f"{files} files, {values} values compared at rtol {a.rtol:g}: {len(bad)} disagree")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
