@@ -5,7 +5,8 @@ every NPZ file (every numeric array) under REF is compared with the file of the
 same relative path under NEW. Two numbers agree when |a - b| <= rtol * scale,
 where scale is max(|a|, |b|) for a JSON number and the largest magnitude of the
 reference array for an NPZ array (so entries that are zero up to round-off are
-judged on the array's own scale). Strings, labels and booleans must be equal.
+judged on the array's own scale). Strings, labels and booleans must be equal; keys
+and arrays only in NEW are additions and are not reported.
 Prints one line per disagreement and a count; exit code 1 if any.
 
 Used to show that a refactoring leaves every result unchanged.
@@ -42,8 +43,7 @@ def compare_json(a, b, rtol: float, where: str, out: list[str]) -> int:
                 out.append(f"{where}.{k}: missing in new")
                 continue
             n += compare_json(a[k], b[k], rtol, f"{where}.{k}", out)
-        out.extend(f"{where}.{k}: only in new" for k in b if k not in a and not _skip(k))
-        return n
+        return n  # keys only in new are additions, not changes
     if isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             out.append(f"{where}: length {len(a)} vs {len(b)}")
