@@ -9,20 +9,18 @@ Each stage package has a ``cli.py`` holding ``ACTIONS``, a literal dict
 ``--out`` (a file or a folder, as its help says). The stage table is read, and the
 action module imported, by name (importlib) on purpose: a command then imports
 only its own modules, so its Make prerequisites (derived from those imports by
-``pipeline.core.deps``) are exactly the files it runs.
+``pipeline.core.deps``, which also reads the ACTIONS tables) are exactly the
+files it runs.
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
 import importlib
 import sys
-from pathlib import Path
 
+from pipeline.core.deps import actions
 from pipeline.core.errors import PipelineError
-
-PIPELINE = Path(__file__).resolve().parent
 
 # stage: what it does (the order is the DAG's: a stage imports only earlier ones)
 STAGES = {
@@ -34,17 +32,6 @@ STAGES = {
     "acoustic": "Rayleigh radiation: SPL at 1 m and maps, Figs 14b, 15, 20",
     "report": "the scenario comparison (Figs 16-19, 21) and the report (Markdown and HTML)",
 }
-
-
-def actions(stage: str) -> dict[str, tuple[str, str]]:
-    """Return the ACTIONS table of a stage, read from its cli.py without importing it."""
-    tree = ast.parse((PIPELINE / stage / "cli.py").read_text())
-    for node in tree.body:
-        if isinstance(node, ast.Assign) and any(
-            isinstance(t, ast.Name) and t.id == "ACTIONS" for t in node.targets
-        ):
-            return ast.literal_eval(node.value)
-    raise PipelineError(f"pipeline/{stage}/cli.py defines no ACTIONS table")
 
 
 def _usage() -> str:

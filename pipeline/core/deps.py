@@ -86,12 +86,21 @@ def closure(modules: list[str]) -> list[Path]:
     return sorted({module_file(n) for n in seen})
 
 
+def actions(stage: str) -> dict[str, tuple[str, str]]:
+    """Return the ACTIONS table of ``pipeline/<stage>/cli.py``, read without importing it."""
+    path = ROOT / "pipeline" / stage / "cli.py"
+    for node in ast.parse(path.read_text(), filename=str(path)).body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "ACTIONS" for t in node.targets
+        ):
+            return ast.literal_eval(node.value)
+    raise SystemExit(f"error: {path.relative_to(ROOT)} defines no ACTIONS table")
+
+
 def stage_actions() -> dict[str, dict[str, tuple[str, str]]]:
     """Return {stage: ACTIONS} for every stage package that has a cli.py."""
-    sys.path.insert(0, str(ROOT))
-    from pipeline.__main__ import STAGES, actions
-
-    return {s: actions(s) for s in STAGES if (ROOT / "pipeline" / s / "cli.py").is_file()}
+    return {f.parent.name: actions(f.parent.name)
+            for f in sorted((ROOT / "pipeline").glob("*/cli.py")) if f.parent.name != "core"}
 
 
 def render() -> str:

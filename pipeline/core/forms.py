@@ -13,6 +13,9 @@ named forms below, each with the equation it discretises.
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from skfem import BilinearForm
 from skfem.helpers import ddot, dot, eye, sym_grad, trace
 
@@ -42,7 +45,7 @@ def mass(rho: float) -> BilinearForm:
 
 # ---------------------------------------------------------------------------
 # Axisymmetric solid under non-symmetric loading: Fourier harmonic m
-# (owner: modal stage, issue 2). Zienkiewicz & Taylor, The Finite Element
+# (used by the modal stage). Zienkiewicz & Taylor, The Finite Element
 # Method, vol. 1 (5th ed.), ch. 15 "Semi-analytical finite element processes
 # - use of orthogonal functions", §15.5 axisymmetric solids with
 # non-symmetric load; Bathe, Finite Element Procedures (1996), §5.3 / ex. 6.
@@ -104,8 +107,6 @@ def _voigt_energy(ea, eb, lam: float, mu: float):
 
 def axisym_weight(m: int) -> float:
     """Return c_m = ∫₀^{2π} cos² mθ dθ: 2π for m = 0, π for m ≥ 1 (rad)."""
-    import math
-
     return 2.0 * math.pi if m == 0 else math.pi
 
 
@@ -172,7 +173,7 @@ def axisym_mass(rho: float, m: int | None = None) -> BilinearForm:
 
 
 # ---------------------------------------------------------------------------
-# Linear piezo-elasticity, 3D (owner: piezo stage, issue 3). Allik & Hughes,
+# Linear piezo-elasticity, 3D (used by the piezo stage). Allik & Hughes,
 # "Finite element method for piezoelectric vibration", Int. J. Numer. Meth.
 # Eng. 2 (1970) 151-157; IEEE Std 176-1987 eq (13).
 # ---------------------------------------------------------------------------
@@ -194,8 +195,6 @@ def axisym_mass(rho: float, m: int | None = None) -> BilinearForm:
 
 def piezo_stiffness(C):
     """Return ∫ ε(v) : C : ε(u) dV for a full stiffness tensor C_ijkl (Pa), shape (3,3,3,3)."""
-    import numpy as np
-
     C = np.asarray(C, dtype=float)
 
     @BilinearForm
@@ -212,8 +211,6 @@ def piezo_coupling(e):
     Assemble as ``asm(form, potential_basis, displacement_basis)``: trial φ
     (scalar), test v (vector); the result has rows u and columns φ.
     """
-    import numpy as np
-
     e = np.asarray(e, dtype=float)
 
     @BilinearForm
@@ -226,8 +223,6 @@ def piezo_coupling(e):
 
 def permittivity(eps):
     """Return K_φφ: ∫ ∇ψ · ε · ∇φ dV for a permittivity tensor ε_ij (F/m); K_φφ in F."""
-    import numpy as np
-
     eps = np.asarray(eps, dtype=float)
 
     @BilinearForm

@@ -8,8 +8,8 @@ each Lanczos step is one solve with the factorised K − σM. For a free
 structure K is only positive semi-definite (six rigid-body modes, λ = 0), so a
 negative shift σ < 0 keeps K − σM symmetric positive definite.
 
-Solvers (choice made by measurement, DESIGN.md §7 and ``make bench``)
---------------------------------------------------------------------
+Solvers (chosen by measurement: ``make bench``, results/bench/modal.json)
+-----------------------------------------------------------------------
 ``"pardiso"``  Intel MKL PARDISO through pypardiso's library handle. The
                matrix is passed once as its upper triangle (symmetric storage:
                mtype 2 when K − σM is known to be positive definite, else the
@@ -30,6 +30,7 @@ from __future__ import annotations
 import ctypes
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -43,7 +44,7 @@ def _mkl_pardiso():
     processes and costs ~0.1 s, more than a small factorisation.
     """
     if "pardiso" not in _MKL:
-        import pypardiso
+        import pypardiso  # lazy: optional solver; without MKL, SuperLU is used
 
         _MKL["pardiso"] = pypardiso.PyPardisoSolver()._mkl_pardiso
     return _MKL["pardiso"]
@@ -57,7 +58,7 @@ def set_threads(n: int) -> None:
     """
     if not _pardiso_available():
         return
-    import pypardiso
+    import pypardiso  # lazy: optional solver; without MKL, SuperLU is used
 
     pypardiso.PyPardisoSolver().libmkl.MKL_Set_Num_Threads(int(max(1, n)))
 
@@ -73,11 +74,10 @@ def _pardiso_available() -> bool:
 
 
 AUTO_PARDISO_MIN_N = 20000
-"""``auto`` picks PARDISO only from this many unknowns on. Measured here (2
-cores, loaded): on a 2 067-DOF axisymmetric harmonic SuperLU factors in
-0.01 s and solves in 0.6 ms, PARDISO needs 0.03 s (plus ~1 s of one-time MKL
-start-up) and 5-8 ms per solve (thread start-up dominates); on the 3D wheel
-(10⁵ DOF) PARDISO wins by an order of magnitude (``make bench``)."""
+"""``auto`` picks PARDISO only from this many unknowns on: on the small
+axisymmetric harmonics (a few thousand DOF) SuperLU factors and solves faster
+than PARDISO, whose thread start-up and one-time MKL loading dominate there;
+on the 3D wheel PARDISO is much faster (``make bench``: results/bench/modal.json)."""
 
 
 def resolve_solver(solver: str, n: int | None = None) -> str:
@@ -247,8 +247,7 @@ def eigh_below(K: sp.spmatrix, M: sp.spmatrix, lam_max: float, sigma: float, sol
     ``n_above`` beyond it have converged.
 
     Why blocks: one triangular solve with b right-hand sides costs far less
-    than b single solves (the factor is read once; measured on a 122k-DOF
-    wheel-like solid with PARDISO: 0.19 s for 1, 0.70 s for 16), and
+    than b single solves (the factor is read once per block), and
     degenerate pairs (the twins of every m ≥ 1 wheel mode, the six rigid
     modes) are captured without restarts. σ < 0 and K positive semi-definite
     make K − σM positive definite.
@@ -265,23 +264,7 @@ def eigh_below(K: sp.spmatrix, M: sp.spmatrix, lam_max: float, sigma: float, sol
     # memory is n·d·8 bytes for the d vectors built, not n·max_dim·8
     Q = np.empty((n, max_dim), order="F")
     H = np.zeros((max_dim + block, max_dim + block))
-
-    def orthonormalize(W, d):
-        """M-orthogonalise W against Q[:, :d] (two passes) and within itself; return (Wn, C, R)."""
-        C = np.zeros((d, W.shape[1]))
-        for _ in range(2):
-            if d:
-                c = Q[:, :d].T @ (M @ W)
-                W -= Q[:, :d] @ c
-                C += c
-        G = W.T @ (M @ W)
-        s, U = np.linalg.eigh(0.5 * (G + G.T))
-        keep = s > 1e-20 * max(s.max(), 1e-300)
-        R = np.sqrt(s[keep])[:, None] * U[:, keep].T           # W = Wn R
-        Wn = W @ (U[:, keep] / np.sqrt(s[keep]))
-        return Wn, C, R
-
-    W, _, _ = orthonormalize(rng.standard_normal((n, block)), 0)
+    W, _, _ = _m_orthonormalize(Q, 0, M, rng.standard_normal((n, block)))
     d = W.shape[1]
     Q[:, :d] = W
     starts = [0]
@@ -293,7 +276,7 @@ def eigh_below(K: sp.spmatrix, M: sp.spmatrix, lam_max: float, sigma: float, sol
         Wj = Wj.reshape(n, -1)
         n_solves += Wj.shape[1]
         n_blocks += 1
-        Wn, C, R = orthonormalize(Wj, d)
+        Wn, C, R = _m_orthonormalize(Q, d, M, Wj)
         H[:d, j0:d] = C
         b_new = min(Wn.shape[1], max_dim - d)
         # Ritz values of the current subspace (H[:d, :d] is complete). The
@@ -305,14 +288,7 @@ def eigh_below(K: sp.spmatrix, M: sp.spmatrix, lam_max: float, sigma: float, sol
         done = False
         n_wanted = int(np.sum(np.linalg.eigvalsh(Hs) >= nu_min))
         if d >= 2 * (n_wanted + n_above) or b_new == 0:
-            nu, Y = np.linalg.eigh(Hs)
-            nu, Y = nu[::-1], Y[:, ::-1]
-            res = np.linalg.norm(R @ Y[j0:d, :], axis=0) if R.size else np.zeros(d)
-            conv = res <= tol * np.abs(nu)
-            wanted = nu >= nu_min
-            above = np.flatnonzero(~wanted)[:n_above]
-            done = bool(wanted.any() and conv[wanted].all() and above.size == n_above
-                        and conv[above].all())
+            nu, Y, res, conv, wanted, above, done = _ritz_check(Hs, R, j0, d, nu_min, tol, n_above)
             if done or b_new == 0:
                 break
         H[d:d + b_new, j0:d] = R[:b_new]
@@ -323,18 +299,60 @@ def eigh_below(K: sp.spmatrix, M: sp.spmatrix, lam_max: float, sigma: float, sol
         raise RuntimeError(f"block Krylov: not converged within {max_dim} vectors "
                            f"({int(conv[wanted].sum())} of {int(wanted.sum())} wanted converged)")
     sel = np.concatenate([np.flatnonzero(wanted), above])
-    X = Q[:, :d] @ Y[:, sel]
-    # final Rayleigh-Ritz on span(X) with (K, M): exact M-orthonormality and
-    # the Rayleigh quotients λ = xᵀKx (accurate to the square of the residual)
-    import scipy.linalg as sla
+    lam, X = _rayleigh_ritz(K, M, Q[:, :d] @ Y[:, sel])
+    if info is not None:
+        info.update({"krylov_dim": int(d), "n_solves": int(n_solves),
+                     "n_block_solves": int(n_blocks), "block": int(block),
+                     "max_rel_residual": float(np.max(res[sel] / np.abs(nu[sel])))})
+    return lam, X
 
+
+def _m_orthonormalize(Q: np.ndarray, d: int, M, W: np.ndarray):
+    """M-orthogonalise W against Q[:, :d] (two passes) and within itself; return (Wn, C, R).
+
+    W = Q[:, :d] C + Wn R with Wn M-orthonormal; directions of W whose M-norm is below
+    1e-20 of the largest are dropped.
+    """
+    C = np.zeros((d, W.shape[1]))
+    for _ in range(2):
+        if d:
+            c = Q[:, :d].T @ (M @ W)
+            W -= Q[:, :d] @ c
+            C += c
+    G = W.T @ (M @ W)
+    s, U = np.linalg.eigh(0.5 * (G + G.T))
+    keep = s > 1e-20 * max(s.max(), 1e-300)
+    R = np.sqrt(s[keep])[:, None] * U[:, keep].T           # W = Wn R
+    Wn = W @ (U[:, keep] / np.sqrt(s[keep]))
+    return Wn, C, R
+
+
+def _ritz_check(Hs, R, j0, d, nu_min, tol, n_above):
+    """Ritz pairs of the projected operator Hs and their convergence.
+
+    Returns (ν descending, Y, residuals, converged, wanted, the n_above indices beyond
+    the wanted ones, done): a pair is converged when ‖R Y[j0:d]‖ ≤ tol |ν|.
+    """
+    nu, Y = np.linalg.eigh(Hs)
+    nu, Y = nu[::-1], Y[:, ::-1]
+    res = np.linalg.norm(R @ Y[j0:d, :], axis=0) if R.size else np.zeros(d)
+    conv = res <= tol * np.abs(nu)
+    wanted = nu >= nu_min
+    above = np.flatnonzero(~wanted)[:n_above]
+    done = bool(wanted.any() and conv[wanted].all() and above.size == n_above
+                and conv[above].all())
+    return nu, Y, res, conv, wanted, above, done
+
+
+def _rayleigh_ritz(K, M, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Final Rayleigh-Ritz on span(X) with (K, M), sorted ascending.
+
+    Gives exact M-orthonormality and the Rayleigh quotients λ = xᵀKx (accurate to the
+    square of the residual).
+    """
     Kx = X.T @ (K @ X)
     Mx = X.T @ (M @ X)
     lam, Z = sla.eigh(0.5 * (Kx + Kx.T), 0.5 * (Mx + Mx.T))
     X = X @ Z
     order = np.argsort(lam)
-    if info is not None:
-        info.update({"krylov_dim": int(d), "n_solves": int(n_solves),
-                     "n_block_solves": int(n_blocks), "block": int(block),
-                     "max_rel_residual": float(np.max(res[sel] / np.abs(nu[sel])))})
     return lam[order], X[:, order]

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from pipeline.core.errors import ParameterError
 from pipeline.core.paths import PARAMS
 from pipeline.core.params import Spec, flatten, read_toml, validate
 
@@ -59,8 +60,6 @@ class Air:
 def _table(name: str, path: Path) -> dict:
     tree = read_toml(path)
     if name not in tree:
-        from pipeline.core.errors import ParameterError
-
         raise ParameterError(f"{path}: no table [{name}]")
     return flatten(tree[name])
 

@@ -22,13 +22,13 @@ import ctypes
 import multiprocessing as mp
 import os
 
+from pipeline.core.linalg import set_threads
+
 _JOB: dict = {}
 
 
 def _run_job(item):
     if not _JOB.get("threads_set"):  # in the worker: share the cores among the workers
-        from pipeline.core.linalg import set_threads
-
         set_threads(_JOB["threads"])
         if _JOB.get("init") is not None:
             _JOB["init"]()

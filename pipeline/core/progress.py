@@ -7,7 +7,10 @@ of each task are printed, with the elapsed wall time.
 from __future__ import annotations
 
 import sys
+import threading
 import time
+
+import psutil
 
 
 class Progress:
@@ -73,8 +76,6 @@ class PeakMemory:
         self.peak_gb = 0.0
 
     def _sample(self) -> None:
-        import psutil
-
         me = psutil.Process()
         while not self._stop.is_set():
             total = 0
@@ -87,8 +88,6 @@ class PeakMemory:
             self._stop.wait(self.interval_s)
 
     def __enter__(self) -> PeakMemory:
-        import threading
-
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._sample, daemon=True)
         self._thread.start()
