@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-SKIP_KEYS = ("_provenance",)
+SKIP_KEYS = ("_provenance", "__provenance__")
 # keys that measure the machine, not the physics
 SKIP_KEY_PARTS = ("wall_s", "wall", "peak_rss", "rss_gb", "load_average", "elapsed", "cpu_s",
                   "seconds", "timestamp", "created")
