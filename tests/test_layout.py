@@ -65,7 +65,7 @@ def test_imports_at_the_top():
             if isinstance(node, (ast.Import, ast.ImportFrom)) and id(node) not in top:
                 names = [a.name for a in node.names] if isinstance(node, ast.Import) else [
                     node.module or "."]
-                repo = node.level > 0 or any(n.split(".")[0] in deps.PACKAGES for n in names)
+                repo = getattr(node, "level", 0) > 0 or any(n.split(".")[0] in deps.PACKAGES for n in names)
                 if repo or LONG_REASON.replace("long", "lazy") not in lines[node.lineno - 1]:
                     bad.append(f"{f.relative_to(ROOT)}:{node.lineno}: {lines[node.lineno - 1].strip()}")
     assert not bad, "imports inside functions:\n" + "\n".join(bad)
