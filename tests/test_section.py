@@ -5,8 +5,8 @@ import pytest
 from skfem import MeshTri
 
 from geometry import rail
-from pipeline.track import section
 from pipeline.core.errors import ParameterError
+from pipeline.track import section
 
 
 def test_rectangle_closed_forms():

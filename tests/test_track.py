@@ -1,4 +1,4 @@
-"""Track dynamics (pipeline.track.stage): closed forms, independent methods, the fitted state space."""
+"""Track dynamics (pipeline.track): closed forms, independent methods, the fitted state space."""
 
 import dataclasses
 
@@ -6,21 +6,31 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from pipeline.core import io
-from pipeline.core import materials
-from pipeline.track import stage as T
-from pipeline.core.cli import run
-from pipeline.core.errors import ParameterError
+from pipeline.__main__ import main as pipe
+from pipeline.core import io, materials
+from pipeline.core.errors import ParameterError, PipelineError
 from pipeline.core.parallel import openblas_threads
+from pipeline.track import beam as tb
+from pipeline.track import fit, outputs, schema, solve
+from pipeline.track.finite import lateral_model, responses, vertical_model
+from pipeline.track.periodic import make_cell, periodic_responses
+from pipeline.track.rail_model import (
+    lateral_contact_vector,
+    lateral_parts,
+    rail_beams,
+    section_beam,
+    single_beam_parts,
+    support_stiffness,
+)
 
 # A UIC60-like Timoshenko beam (Thompson, Railway Noise and Vibration, 2009, Table 3.1 values)
 E, G, RHO = 210e9, 210e9 / 2.6, 7850.0
-BEAM = T.Beam(EI=E * 3.038e-5, kGA=0.4 * G * 76.7e-4, rhoA=RHO * 76.7e-4, rhoI=RHO * 3.038e-5)
+BEAM = tb.Beam(EI=E * 3.038e-5, kGA=0.4 * G * 76.7e-4, rhoA=RHO * 76.7e-4, rhoI=RHO * 3.038e-5)
 
 
 def test_element_is_exact_in_statics():
     L = 0.05
-    K, M, _ = T.timoshenko_element(BEAM, L)
+    K, M, _ = tb.timoshenko_element(BEAM, L)
     Phi = 12 * BEAM.EI / (BEAM.kGA * L**2)
     Kc = BEAM.EI / (L**3 * (1 + Phi)) * np.array([
         [12, 6 * L, -12, 6 * L], [6 * L, (4 + Phi) * L**2, -6 * L, (2 - Phi) * L**2],
@@ -39,17 +49,17 @@ F_W = np.array([100.0, 500.0, 1000.0, 2000.0, 4000.0, 6000.0])
 
 
 def _winkler(ne):
-    p = T.load()
+    p = schema.load()
     p["model.elements_per_bay"] = ne
-    cell = T.make_cell(T._single_beam_parts(BEAM, KF), p, supported=False)
-    H, _, _, least = T.periodic_responses(cell, p, 2 * np.pi * F_W, np.array([1.0, 0.0]), (),
+    cell = make_cell(single_beam_parts(BEAM, KF), p, supported=False)
+    H, _, _, least = periodic_responses(cell, p, 2 * np.pi * F_W, np.array([1.0, 0.0]), (),
                                           {"midspan": ne // 2, "sleeper": 0})
     return H, least
 
 
 def test_beam_on_winkler_foundation_matches_closed_form():
     """Periodic solver on a continuous support vs the infinite-beam closed form (Thompson §3.2)."""
-    Hc = T.winkler_timoshenko_receptance(2 * np.pi * F_W, BEAM, KF)
+    Hc = tb.winkler_timoshenko_receptance(2 * np.pi * F_W, BEAM, KF)
     H24, _ = _winkler(24)
     H48, least = _winkler(48)
     e24 = np.abs(H24["midspan"] / Hc - 1)
@@ -63,26 +73,26 @@ def test_beam_on_winkler_foundation_matches_closed_form():
     np.testing.assert_allclose(H48["sleeper"], H48["midspan"], rtol=1e-9)
     # decay of the least attenuated wave: 20 log10(e) |Re λ| of the closed-form roots
     for f, d in zip(F_W, least, strict=True):
-        lam = T.winkler_timoshenko_wavenumbers(2 * np.pi * f, BEAM, KF)
+        lam = tb.winkler_timoshenko_wavenumbers(2 * np.pi * f, BEAM, KF)
         assert d == pytest.approx(20 * np.log10(np.e) * np.abs(lam.real).min(), rel=5e-3)
 
 
 def test_finite_absorbing_track_matches_closed_form():
     """The independent construction: a finite rail with absorbing ends, banded direct solve."""
-    p = T.load()
+    p = schema.load()
     p.update({"model.core_bays": 20, "model.absorbing_bays": 20,
               "model.absorbing_loss_factor": 1.0})
-    chain = T.vertical_model(BEAM, p, kf=KF, supported=False)
+    chain = vertical_model(BEAM, p, kf=KF, supported=False)
     f = np.array([300.0, 1000.0, 3000.0])
-    H, _ = T.responses(chain, p, 2 * np.pi * f, np.array([1.0, 0.0]), ())
-    Hc = T.winkler_timoshenko_receptance(2 * np.pi * f, BEAM, KF)
+    H, _ = responses(chain, p, 2 * np.pi * f, np.array([1.0, 0.0]), ())
+    Hc = tb.winkler_timoshenko_receptance(2 * np.pi * f, BEAM, KF)
     assert np.all(np.abs(H["midspan"] / Hc - 1) < 3e-3)
 
 
 def _span_frequencies(beam, L, ne, n):
     K = np.zeros((2 * ne + 2,) * 2)
     M = np.zeros_like(K)
-    Ke, Me, _ = T.timoshenko_element(beam, L / ne)
+    Ke, Me, _ = tb.timoshenko_element(beam, L / ne)
     for e in range(ne):
         i = slice(2 * e, 2 * e + 4)
         K[i, i] += Ke
@@ -94,14 +104,14 @@ def _span_frequencies(beam, L, ne, n):
 
 def test_pinned_pinned_frequency_closed_form():
     f_fe = _span_frequencies(BEAM, 0.6, 24, 2)
-    assert f_fe[0] == pytest.approx(T.pinned_pinned_frequency(0.6, BEAM, 1), rel=1e-3)
-    assert f_fe[1] == pytest.approx(T.pinned_pinned_frequency(0.6, BEAM, 2), rel=3e-3)
+    assert f_fe[0] == pytest.approx(tb.pinned_pinned_frequency(0.6, BEAM, 1), rel=1e-3)
+    assert f_fe[1] == pytest.approx(tb.pinned_pinned_frequency(0.6, BEAM, 2), rel=3e-3)
     # Euler-Bernoulli limit of the formula: (π/L)² √(EI/ρA) / 2π
-    stiff = T.Beam(EI=BEAM.EI, kGA=BEAM.kGA * 1e8, rhoA=BEAM.rhoA, rhoI=BEAM.rhoI * 1e-8)
+    stiff = tb.Beam(EI=BEAM.EI, kGA=BEAM.kGA * 1e8, rhoA=BEAM.rhoA, rhoI=BEAM.rhoI * 1e-8)
     euler = (np.pi / 0.6) ** 2 * np.sqrt(BEAM.EI / BEAM.rhoA) / (2 * np.pi)
-    assert T.pinned_pinned_frequency(0.6, stiff) == pytest.approx(euler, rel=1e-6)
+    assert tb.pinned_pinned_frequency(0.6, stiff) == pytest.approx(euler, rel=1e-6)
     # shear and rotary inertia lower it by about a quarter for a 0.6 m UIC60 span
-    assert 0.65 < T.pinned_pinned_frequency(0.6, BEAM) / euler < 0.85
+    assert 0.65 < tb.pinned_pinned_frequency(0.6, BEAM) / euler < 0.85
 
 
 def test_vector_fit_recovers_a_known_rational_function():
@@ -110,8 +120,8 @@ def test_vector_fit_recovers_a_known_rational_function():
     poles = np.array([-60 + 2j * np.pi * 300, -400 + 2j * np.pi * 1500, -900 + 2j * np.pi * 4000])
     res = np.array([1.0 + 2j, -3.0 + 1j, 2.0 - 0.5j]) * 1e-6   # Σ 2 Re r = 0: relative degree 2
     H = sum(r / (s - a) + np.conj(r) / (s - np.conj(a)) for r, a in zip(res, poles, strict=True))
-    A, B, C = T.vector_fit(s, H, 6, 10, 1 / np.abs(H))
-    np.testing.assert_allclose(T.ss_response(A, B, C, s)[:, 0], H, rtol=1e-7)
+    A, B, C = fit.vector_fit(s, H, 6, 10, 1 / np.abs(H))
+    np.testing.assert_allclose(fit.ss_response(A, B, C, s)[:, 0], H, rtol=1e-7)
     ev = np.linalg.eigvals(A)
     np.testing.assert_allclose(np.sort(ev.imag[ev.imag > 0]), np.sort(poles.imag), rtol=1e-7)
     assert abs(C @ B) < 1e-12 * np.abs(C).max()
@@ -122,8 +132,10 @@ def stage(tmp_path_factory):
     out = tmp_path_factory.mktemp("track")
     # the production parameters with 250 instead of 500 frequencies (test time)
     track = out / "track.toml"
-    track.write_text(T.TRACK.read_text().replace("count = 500", "count = 250"))
-    summ = T.main(track=track, out=out / "track", figures=out / "figures")
+    track.write_text(schema.TRACK.read_text().replace("count = 500", "count = 250"))
+    assert pipe(["track", "run", "--track", str(track), "--out", str(out / "track")]) == 0
+    assert not (out / "figures").exists()          # the solve draws no figure
+    summ = io.read_json(out / "track" / "summary.json")
     arrays, prov = io.read_npz(out / "track" / "statespace.npz")
     rec, _ = io.read_npz(out / "track" / "receptance.npz")
     return out, summ, arrays, rec
@@ -145,13 +157,13 @@ def test_statespace_contract_stable_passive_and_accurate(stage):
         assert np.linalg.eigvals(A).real.max() < 0                     # every pole stable
         assert abs((C[0] @ B).item()) < 1e-9 * np.abs(H).max()        # strictly proper velocity
         np.testing.assert_allclose(C[1], C[0] @ A)                      # v = C A x
-        Hss = T.ss_response(A, B[:, 0], C, s)
+        Hss = fit.ss_response(A, B[:, 0], C, s)
         np.testing.assert_allclose(Hss[:, 1], s * Hss[:, 0], rtol=1e-8)
         err = Hss[band, 0] / H[band]
         assert np.abs(20 * np.log10(np.abs(err))).max() <= 1.0          # ≤ 1 dB
         assert np.abs(np.degrees(np.angle(err))).max() <= 10.0           # ≤ 10°
         om = 2 * np.pi * np.geomspace(0.01, 1e6, 40000)                  # passive: Re Y ≥ 0
-        Y = 1j * om * T.ss_response(A, B[:, 0], C[0], 1j * om)[:, 0]
+        Y = 1j * om * fit.ss_response(A, B[:, 0], C[0], 1j * om)[:, 0]
         assert Y.real.min() >= -1e-12 * np.abs(Y).max()
         # the direct computation itself is passive (Im H ≤ 0) at every position
         for name in ("midspan", "sleeper", "contact"):
@@ -168,10 +180,15 @@ def test_statespace_contract_stable_passive_and_accurate(stage):
     assert summ["fit_order_lateral_bending"] == z["A_lat_bending"].shape[0]
     assert summ["fit_max_err_db_lateral_bending"] <= 1.0
     np.testing.assert_allclose(rec["H_fit_lat_bending"],
-                               T.ss_response(z["A_lat_bending"], z["B_lat_bending"][:, 0],
+                               fit.ss_response(z["A_lat_bending"], z["B_lat_bending"][:, 0],
                                              z["C_lat_bending"][0], s)[:, 0], rtol=1e-8)
-    assert (out / "figures" / "fig01_rail_section.png").stat().st_size > 10_000
-    assert (out / "figures" / "fig11_track_mobility.png").stat().st_size > 10_000
+    t, fig = out / "track", out / "figures"
+    assert pipe(["track", "fig01", "--section", str(t / "section.npz"), "--summary",
+                 str(t / "summary.json"), "--out", str(fig / "fig01_rail_section.png")]) == 0
+    assert pipe(["track", "fig11", "--receptance", str(t / "receptance.npz"), "--summary",
+                 str(t / "summary.json"), "--out", str(fig / "fig11_track_mobility.png")]) == 0
+    assert (fig / "fig01_rail_section.png").stat().st_size > 10_000
+    assert (fig / "fig11_track_mobility.png").stat().st_size > 10_000
     assert summ["track_total_wall_s"] > 0
 
 
@@ -200,27 +217,27 @@ def beams():
     """Vertical beam, multiple-beam lateral rail, bending-only lateral beam (coarse FE section)."""
     solid = materials.solid("rail_steel")
     from geometry import rail
-    prm, mesh, whole, regions = T._section(solid, rail.PROFILE, size_m=0.004)
-    vert, lat, _ = T.rail_beams(whole, regions, mesh[3], solid, prm["height_m"])
-    return vert, lat, T.section_beam(whole, solid, "lateral")
+    prm, mesh, whole, regions = solve.section_properties(solid, rail.PROFILE, size_m=0.004)
+    vert, lat, _ = rail_beams(whole, regions, mesh[3], solid, prm["height_m"])
+    return vert, lat, section_beam(whole, solid, "lateral")
 
 
 def test_periodic_matches_long_finite_track(beams):
     """Infinite periodic track (cell + cyclic doubling) vs a long finite one with absorbing ends."""
     vert, lat, _ = beams
-    p = T.load()
+    p = schema.load()
     p.update({"model.core_bays": 30, "model.absorbing_bays": 20})
     f = np.array([150.0, 400.0])   # decay rates above 3 dB/m: 18 m of core is effectively infinite
     om = 2 * np.pi * f
     ne = p["model.elements_per_bay"]
     pos = {"midspan": ne // 2, "sleeper": 0}
     for parts, model, g, kinds in (
-            (T._single_beam_parts(vert), T.vertical_model(vert, p), np.array([1.0, 0.0]),
+            (single_beam_parts(vert), vertical_model(vert, p), np.array([1.0, 0.0]),
              ("vert",)),
-            (T._lateral_parts(lat), T.lateral_model(lat, p), T.lateral_contact_vector(lat),
+            (lateral_parts(lat), lateral_model(lat, p), lateral_contact_vector(lat),
              ("lat", "rot"))):
-        Hp = T.periodic_responses(T.make_cell(parts, p), p, om, g, kinds, pos, decay_cells=0)[0]
-        Hf, _ = T.responses(model, p, om, g, kinds)
+        Hp = periodic_responses(make_cell(parts, p), p, om, g, kinds, pos, decay_cells=0)[0]
+        Hf, _ = responses(model, p, om, g, kinds)
         for name in pos:
             assert np.abs(20 * np.log10(np.abs(Hp[name] / Hf[name]))).max() < 0.02
 
@@ -235,8 +252,8 @@ def _bending_only(beam, p, f, n_split=1, ne=None):
         q[f"lateral.{k}"] = p[f"lateral.{k}"] / n_split
     q["model.elements_per_bay"] = ne or p["model.elements_per_bay"]
     ne = q["model.elements_per_bay"]
-    cell = T.make_cell(T._single_beam_parts(beam, seat="lat"), q)
-    H = T.periodic_responses(cell, q, 2 * np.pi * f, np.array([1.0, 0.0]), ("lat",),
+    cell = make_cell(single_beam_parts(beam, seat="lat"), q)
+    H = periodic_responses(cell, q, 2 * np.pi * f, np.array([1.0, 0.0]), ("lat",),
                              {"midspan": ne // 2, "sleeper": 0}, decay_cells=0)[0]
     return H["midspan"], H["sleeper"]
 
@@ -250,11 +267,11 @@ def test_bending_only_lateral_rail_tends_to_the_winkler_closed_form(beams):
     1/n its pad, sleeper mass and ballast at L_s/n, which keeps k_s(ω)/L_s unchanged.
     """
     _, _, beam = beams
-    p = T.load()
+    p = schema.load()
     f = np.array([50.0, 70.0, 100.0, 200.0, 300.0, 500.0, 1000.0, 2000.0])
     om = 2 * np.pi * f
     Ls = p["sleeper_spacing_m"]
-    Hc = np.array([T.winkler_timoshenko_receptance(w, beam, T.support_stiffness(p, w)["lat"]
+    Hc = np.array([tb.winkler_timoshenko_receptance(w, beam, support_stiffness(p, w)["lat"]
                                                    / Ls)[0] for w in om])   # the seat smeared
     # n = 8 (L_s/8 = 75 mm, 4 elements of 19 mm): measured ≤ 0.09 % up to 2 kHz (mid-span and
     # above a seat); the rest is the element discretisation, which grows with frequency
@@ -286,15 +303,15 @@ def test_head_roll_makes_the_lateral_contact_more_compliant(stage, beams):
     # asserted > 1.5 (3.5 dB); from 50 to 500 Hz the smallest ratio is 1.56 (at 239 Hz)
     assert summ["receptance_lateral_head_roll_over_bending_200hz"] > 1.5
     assert summ["receptance_lateral_head_roll_over_bending_200hz"] == pytest.approx(
-        T._interp_db(f, rec["H_lat_contact"], 200.0)
-        / T._interp_db(f, rec["H_lat_bending_contact"], 200.0))
+        outputs.interp_abs(f, rec["H_lat_contact"], 200.0)
+        / outputs.interp_abs(f, rec["H_lat_bending_contact"], 200.0))
     assert np.all(ratio[(f >= 50) & (f <= 500)] > 1.2)
     # and the difference is the section's deformation: with the web, the torsion and the
     # rotational pad 1000x stiffer the multiple-beam rail becomes the bending-only beam
     # (measured on this section: within 0.09 % up to 400 Hz, 0.7 % at 1 kHz; what remains is
     # the shear stiffness of two flanges, Σ κGA 29 % above the whole section's, and the web)
     _, lat, beam = beams
-    p = T.load()
+    p = schema.load()
     fs = np.array([50.0, 100.0, 200.0, 300.0, 400.0, 700.0, 1000.0])
     web = dataclasses.replace(lat.web, EI=lat.web.EI * 1e3, kGA=lat.web.kGA * 1e3)
     rigid = dataclasses.replace(lat, web=web, GJ_head=lat.GJ_head * 1e3,
@@ -304,8 +321,8 @@ def test_head_roll_makes_the_lateral_contact_more_compliant(stage, beams):
     ne = p["model.elements_per_bay"]
     pos = {"midspan": ne // 2, "sleeper": 0}
     with openblas_threads(1):   # small batched solves (as in production)
-        Hr = T.periodic_responses(T.make_cell(T._lateral_parts(rigid), q), q, 2 * np.pi * fs,
-                                  T.lateral_contact_vector(rigid), ("lat", "rot"), pos,
+        Hr = periodic_responses(make_cell(lateral_parts(rigid), q), q, 2 * np.pi * fs,
+                                  lateral_contact_vector(rigid), ("lat", "rot"), pos,
                                   decay_cells=0)[0]["midspan"]
         Hb, _ = _bending_only(beam, p, fs)
     assert np.all(np.abs(Hr / Hb - 1) < 1e-2)
@@ -318,7 +335,7 @@ def test_head_roll_makes_the_lateral_contact_more_compliant(stage, beams):
     ("lateral.ballast_stiffness_N_m", 0.0),
 ])
 def test_bad_track_parameters_are_refused_and_nothing_written(tmp_path, capsys, key, value):
-    text = T.TRACK.read_text()
+    text = schema.TRACK.read_text()
     table, name = key.split(".") if "." in key else (None, key)
     lines, now = [], None
     for line in text.splitlines():
@@ -331,10 +348,9 @@ def test_bad_track_parameters_are_refused_and_nothing_written(tmp_path, capsys, 
     bad = tmp_path / "track.toml"
     bad.write_text("\n".join(lines) + "\n")
     with pytest.raises(ParameterError, match=key.replace(".", r"\.")):
-        T.load(bad)
+        schema.load(bad)
     out = tmp_path / "results"
-    code = run(T.cli, ["--track", str(bad), "--out", str(out / "track"),
-                       "--figures", str(out / "figures")])
+    code = pipe(["track", "run", "--track", str(bad), "--out", str(out / "track")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and key in err and len(err.splitlines()) == 1
     assert not out.exists()
@@ -345,7 +361,7 @@ def test_malformed_profile_is_refused_before_any_output(tmp_path, capsys):
     bad = tmp_path / "rail.toml"
     bad.write_text(rail.PROFILE.read_text().replace("width_m = 0.072", "width_m = 0.160"))
     out = tmp_path / "results"
-    code = run(T.cli, ["--profile", str(bad), "--out", str(out / "track"), "--no-figures"])
+    code = pipe(["track", "run", "--profile", str(bad), "--out", str(out / "track")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and "head.width_m" in err and len(err.splitlines()) == 1
     assert not out.exists()
@@ -356,8 +372,8 @@ def test_multibeam_idealisation_matches_the_fe_section():
     and the torsion shares add up to the FE whole-section J (independent FE quantities)."""
     from geometry import rail
     solid = materials.solid("rail_steel")
-    prm, mesh, whole, regions = T._section(solid, rail.PROFILE)
-    vert, lat, extra = T.rail_beams(whole, regions, mesh[3], solid, prm["height_m"])
+    prm, mesh, whole, regions = solve.section_properties(solid, rail.PROFILE)
+    vert, lat, extra = rail_beams(whole, regions, mesh[3], solid, prm["height_m"])
     assert extra["multibeam_shear_centre_height_m"] == pytest.approx(whole["shear_centre_z_m"],
                                                                      abs=1e-3)
     assert extra["multibeam_warping_constant_m6"] == pytest.approx(whole["warping_constant_m6"],
@@ -377,7 +393,7 @@ def test_passive_fit_falls_back_to_the_nearest_passive_order(monkeypatch):
     s = 2j * np.pi * f
     H = 1.0 / (m * s**2 + c * s + k)
     band = np.ones(f.size, bool)
-    orig = T.vector_fit
+    orig = fit.vector_fit
     calls = []
 
     def spoiled(s_, H_, npol, it, w):
@@ -385,10 +401,37 @@ def test_passive_fit_falls_back_to_the_nearest_passive_order(monkeypatch):
         calls.append(npol)
         return (A, B, -C) if npol == 6 else (A, B, C)  # -H: Re Y < 0, an active "rail"
 
-    monkeypatch.setattr(T, "vector_fit", spoiled)
-    fit = T.passive_fit(s, H, 6, 10, band, f[-1], "lat", "fit.n_poles_lateral")
-    assert calls[:2] == [6, 4] and fit["n_poles_used"] == 4 and fit["min_re_mobility"] >= 0
-    assert fit["max_err_db"] < 0.1
-    monkeypatch.setattr(T, "vector_fit", lambda s_, H_, npol, it, w: spoiled(s_, H_, 6, it, w))
-    with pytest.raises(T.PipelineError, match="no passive lat state-space fit"):
-        T.passive_fit(s, H, 6, 10, band, f[-1], "lat", "fit.n_poles_lateral")
+    monkeypatch.setattr(fit, "vector_fit", spoiled)
+    got = fit.passive_fit(s, H, 6, 10, band, f[-1], "lat", "fit.n_poles_lateral")
+    assert calls[:2] == [6, 4] and got["n_poles_used"] == 4 and got["min_re_mobility"] >= 0
+    assert got["max_err_db"] < 0.1
+    monkeypatch.setattr(fit, "vector_fit", lambda s_, H_, npol, it, w: spoiled(s_, H_, 6, it, w))
+    with pytest.raises(PipelineError, match="no passive lat state-space fit"):
+        fit.passive_fit(s, H, 6, 10, band, f[-1], "lat", "fit.n_poles_lateral")
+
+
+class _Reads(dict):
+    """A parameter dict that records which keys the code reads."""
+
+    seen: set = set()
+
+    def __getitem__(self, k):
+        _Reads.seen.add(k)
+        return super().__getitem__(k)
+
+    def get(self, k, default=None):
+        _Reads.seen.add(k)
+        return super().get(k, default)
+
+
+def test_every_track_key_the_schema_validates_is_read(monkeypatch):
+    """The solve (and the finite-model check of the bench) read every validated key."""
+    from pipeline.track import bench
+
+    orig = solve.load
+    _Reads.seen = set()
+    monkeypatch.setattr(solve, "load", lambda *a, **k: _Reads(orig(*a, **k)))
+    r = solve.compute(schema.TRACK)
+    bench.bench_finite(r, n_freq=2)
+    unread = set(schema.SCHEMA) - _Reads.seen
+    assert not unread, sorted(unread)

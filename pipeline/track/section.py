@@ -41,6 +41,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementTriP2, Functional, LinearForm, MeshTri, solve
 from skfem.helpers import dot, grad
 
@@ -96,8 +97,6 @@ def _check_mesh(points: np.ndarray, triangles: np.ndarray) -> None:
 
 def _neumann_solve(basis: Basis, K, rhs: np.ndarray, ones: np.ndarray) -> np.ndarray:
     """Solve the pure-Neumann problem K u = rhs with ∫u dA = 0 (Lagrange multiplier)."""
-    import scipy.sparse as sp
-
     n = K.shape[0]
     c = sp.csr_matrix(ones.reshape(1, n))
     A = sp.bmat([[K, c.T], [c, None]], format="csr")
@@ -105,17 +104,8 @@ def _neumann_solve(basis: Basis, K, rhs: np.ndarray, ones: np.ndarray) -> np.nda
     return x[:n]
 
 
-def properties(points: np.ndarray, triangles: np.ndarray, nu: float) -> Properties:
-    """Compute all section properties on a triangle mesh (P2 elements, 4th-order quadrature).
-
-    Parameters
-    ----------
-    points : (n, 2) node coordinates (y, z), m
-    triangles : (m, 3) node indices
-    nu : Poisson's ratio (enters the shear coefficients only)
-    """
-    points = np.asarray(points, dtype=float)
-    triangles = np.asarray(triangles, dtype=int)
+def _basis(points: np.ndarray, triangles: np.ndarray, nu: float) -> Basis:
+    """P2 basis (4th-order quadrature) on the used nodes, triangles counter-clockwise."""
     _check_mesh(points, triangles)
     used = np.unique(triangles)  # a sub-region may leave nodes unused: drop them
     remap = np.full(len(points), -1)
@@ -129,22 +119,11 @@ def properties(points: np.ndarray, triangles: np.ndarray, nu: float) -> Properti
     triangles = triangles.copy()
     triangles[cw] = triangles[cw][:, [0, 2, 1]]
     mesh = MeshTri(points.T.copy(), triangles.T.copy())
-    basis = Basis(mesh, ElementTriP2(), intorder=4)
+    return Basis(mesh, ElementTriP2(), intorder=4)
 
-    def integral(f) -> float:
-        return float(Functional(lambda w: f(w.x[0], w.x[1])).assemble(basis))
 
-    A = integral(lambda y, z: 1.0 + 0 * y)
-    yc = integral(lambda y, z: y) / A
-    zc = integral(lambda y, z: z) / A
-    Iv = integral(lambda y, z: (z - zc) ** 2)
-    Il = integral(lambda y, z: (y - yc) ** 2)
-    Iyz = integral(lambda y, z: (y - yc) * (z - zc))
-
-    K = _laplace.assemble(basis)
-    ones = LinearForm(lambda v, w: v).assemble(basis)
-
-    # --- Saint-Venant torsion: warping function about the centroid
+def _torsion(basis: Basis, K, ones, yc: float, zc: float):
+    """Saint-Venant warping function ψ about the centroid (interpolated) and J."""
     @LinearForm
     def torsion_rhs(v, w):
         y, z = w.x[0] - yc, w.x[1] - zc
@@ -158,9 +137,11 @@ def properties(points: np.ndarray, triangles: np.ndarray, nu: float) -> Properti
         y, z = w.x[0] - yc, w.x[1] - zc
         return y**2 + z**2 + y * grad(w["psi"])[1] - z * grad(w["psi"])[0]
 
-    J = float(torsion_J.assemble(basis, psi=gpsi))
+    return gpsi, float(torsion_J.assemble(basis, psi=gpsi))
 
-    # --- shear centre (Trefftz) and warping constant
+
+def _shear_centre(basis: Basis, gpsi, A, yc, zc, Iv, Il, Iyz):
+    """Shear centre offsets (y_s, z_s) from the centroid (Trefftz) and the warping constant."""
     Qy = float(Functional(lambda w: w["psi"] * (w.x[0] - yc)).assemble(basis, psi=gpsi))
     Qz = float(Functional(lambda w: w["psi"] * (w.x[1] - zc)).assemble(basis, psi=gpsi))
     # Qy - z_s Il + y_s Iyz = 0 ;  Qz - z_s Iyz + y_s Iv = 0
@@ -178,44 +159,74 @@ def properties(points: np.ndarray, triangles: np.ndarray, nu: float) -> Properti
 
     mean = float(warp1.assemble(basis, psi=gpsi)) / A
     gamma = float(warp2.assemble(basis, psi=gpsi)) - A * mean**2
+    return ys, zs, gamma
 
-    # --- Timoshenko shear coefficients (principal axes required)
+
+def _kappa(basis: Basis, K, ones, nu: float, A, yc, zc, I, along_z: bool) -> float:
+    """Timoshenko shear coefficient for a shear force along z (or y) (module card)."""
+    beta = nu / (2 * (1 + nu))
+
+    def a_field(y, z):
+        if along_z:
+            return 0.0 * y, -(z**2) / 2 + beta * y**2
+        return -(y**2) / 2 + beta * z**2, 0.0 * y
+
+    @LinearForm
+    def rhs(v, w):
+        y, z = w.x[0] - yc, w.x[1] - zc
+        ay, az = a_field(y, z)
+        s = z if along_z else y
+        return -(ay * grad(v)[0] + az * grad(v)[1]) + s * v
+
+    chi = _neumann_solve(basis, K, rhs.assemble(basis), ones)
+
+    @Functional
+    def energy(w):
+        y, z = w.x[0] - yc, w.x[1] - zc
+        ay, az = a_field(y, z)
+        by = grad(w["chi"])[0] + ay
+        bz = grad(w["chi"])[1] + az
+        return by**2 + bz**2
+
+    return I**2 / (A * float(energy.assemble(basis, chi=basis.interpolate(chi))))
+
+
+def properties(points: np.ndarray, triangles: np.ndarray, nu: float) -> Properties:
+    """Compute all section properties on a triangle mesh (P2 elements, 4th-order quadrature).
+
+    Parameters
+    ----------
+    points : (n, 2) node coordinates (y, z), m
+    triangles : (m, 3) node indices
+    nu : Poisson's ratio (enters the shear coefficients only)
+    """
+    basis = _basis(np.asarray(points, dtype=float), np.asarray(triangles, dtype=int), nu)
+
+    def integral(f) -> float:
+        return float(Functional(lambda w: f(w.x[0], w.x[1])).assemble(basis))
+
+    A = integral(lambda y, z: 1.0 + 0 * y)
+    yc = integral(lambda y, z: y) / A
+    zc = integral(lambda y, z: z) / A
+    Iv = integral(lambda y, z: (z - zc) ** 2)
+    Il = integral(lambda y, z: (y - yc) ** 2)
+    Iyz = integral(lambda y, z: (y - yc) * (z - zc))
+
+    K = _laplace.assemble(basis)
+    ones = LinearForm(lambda v, w: v).assemble(basis)
+    gpsi, J = _torsion(basis, K, ones, yc, zc)
+    ys, zs, gamma = _shear_centre(basis, gpsi, A, yc, zc, Iv, Il, Iyz)
+    # Timoshenko shear coefficients (principal axes required)
     if abs(Iyz) > 1e-6 * np.sqrt(Iv * Il):
         raise ParameterError("section: shear coefficients need y and z to be principal axes "
                              f"(I_yz = {Iyz:.3e} m^4)")
-    beta = nu / (2 * (1 + nu))
-
-    def kappa(along_z: bool) -> float:
-        def a_field(y, z):
-            if along_z:
-                return 0.0 * y, -(z**2) / 2 + beta * y**2
-            return -(y**2) / 2 + beta * z**2, 0.0 * y
-
-        @LinearForm
-        def rhs(v, w):
-            y, z = w.x[0] - yc, w.x[1] - zc
-            ay, az = a_field(y, z)
-            s = z if along_z else y
-            return -(ay * grad(v)[0] + az * grad(v)[1]) + s * v
-
-        chi = _neumann_solve(basis, K, rhs.assemble(basis), ones)
-
-        @Functional
-        def energy(w):
-            y, z = w.x[0] - yc, w.x[1] - zc
-            ay, az = a_field(y, z)
-            by = grad(w["chi"])[0] + ay
-            bz = grad(w["chi"])[1] + az
-            return by**2 + bz**2
-
-        I = Iv if along_z else Il
-        return I**2 / (A * float(energy.assemble(basis, chi=basis.interpolate(chi))))
-
     return Properties(
         area_m2=A, centroid_y_m=yc, centroid_z_m=zc,
         I_vertical_bending_m4=Iv, I_lateral_bending_m4=Il, I_yz_m4=Iyz, polar_m4=Iv + Il,
         J_torsion_m4=J, shear_centre_y_m=yc + ys, shear_centre_z_m=zc + zs,
-        warping_constant_m6=gamma, kappa_vertical=kappa(True), kappa_lateral=kappa(False),
+        warping_constant_m6=gamma,
+        kappa_vertical=_kappa(basis, K, ones, nu, A, yc, zc, Iv, True),
+        kappa_lateral=_kappa(basis, K, ones, nu, A, yc, zc, Il, False),
     )
 
 
