@@ -22,7 +22,7 @@ SC_FIG_NAMES := fig16_rl_single_mode_spl_velocity fig17_rl_single_mode_spectrum 
                 fig18_r_and_multimode_spl_velocity fig19_r_and_multimode_spectrum \
                 fig21_coupled_vs_added_damping
 
-# Upstream results and modules this file consumes (rules of [A]-[E]).
+# Upstream results and modules this file consumes (rules of the other stage files).
 MODES_NPZ     := $(R)/modal/modes.npz
 PIEZO_SUMM    := $(R)/piezo/summary.json
 COUPLING_NPZ  := $(R)/piezo/coupling.npz
@@ -32,12 +32,12 @@ ACOUSTIC_PAR  := params/acoustic.toml
 SQUEAL_MODS   := pipeline/squeal/stage.py pipeline/squeal/contact.py pipeline/squeal/operating_point.py
 ACOUSTIC_MODS := pipeline/acoustic/stage.py pipeline/acoustic/bands.py
 
-# 1. resolve: per-circuit R, L ([B]'s design) and this scenario's added damping for the
-#    paper's method (zeta_added_<m>_<n>, [B]'s reduced piezo model with its circuits)
-SC_RESOLVE_MODS := pipeline/scenarios/resolve.py pipeline/piezo/fe.py pipeline/core/forms.py pipeline/core/linalg.py
-$(R)/scenarios/%.json: params/scenarios/%.toml $(SC_RESOLVE_MODS) $(COMMON) | $(ENV)
-	$(PY) -m pipeline.scenarios.resolve resolve $< \
-	  $(if $(filter $*,$(SHUNTED)),--piezo $(PIEZO_SUMM) --coupling $(COUPLING_NPZ)) -o $@
+# 1. resolve: per-circuit R, L (the piezo stage's shunt design) and this scenario's added
+#    damping for the paper's method (zeta_added_<m>_<n>, from the reduced piezo model with
+#    the scenario's circuits)
+$(R)/scenarios/%.json: params/scenarios/%.toml $(SRC.scenarios.resolve) | $(ENV)
+	$(PIPE) scenarios resolve --scenario $< \
+	  $(if $(filter $*,$(SHUNTED)),--piezo $(PIEZO_SUMM) --coupling $(COUPLING_NPZ)) --out $@
 $(SHUNTED:%=$(R)/scenarios/%.json): $(PIEZO_SUMM) $(COUPLING_NPZ)
 
 # a figure written by the recipe of another target: missing only if deleted by hand
@@ -46,9 +46,9 @@ SIDE_OUTPUT = @test -f $@ || { echo "error: $@ is missing but $< is up to date; 
 # 4. beyond the paper: wheel + circuits as one linear state space, no added damping
 FREE_WHEEL_NPZ := $(R)/modal/modes_free_wheel.npz
 $(R)/coupled/%/wheel_ss.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ) $(COUPLING_NPZ) $(CURVING) \
-    pipeline/scenarios/coupled.py pipeline/scenarios/resolve.py $(COMMON) | $(ENV)
-	$(PY) -m pipeline.scenarios.coupled $(MODES_NPZ) $(COUPLING_NPZ) $< --params $(CURVING) \
-	  --free-wheel $(FREE_WHEEL_NPZ) -o $@
+    $(SRC.scenarios.coupled) | $(ENV)
+	$(PIPE) scenarios coupled --modes $(MODES_NPZ) --coupling $(COUPLING_NPZ) --resolved $< \
+	  --params $(CURVING) --free-wheel $(FREE_WHEEL_NPZ) --out $@
 
 # 6. sweeps (pipeline.squeal.sweep) on Dask: a LocalCluster, or an existing cluster with
 #    `make SWEEP_SCHEDULER=tcp://host:8786 sweep`; the numbers do not depend on it.

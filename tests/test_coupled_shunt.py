@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from pipeline.scenarios import coupled as cs
 from pipeline.core.errors import ParameterError
+from pipeline.scenarios import coupled as cs
+from pipeline.scenarios.write_coupled import write as write_coupled
 
 M = np.diag([3.0, 2.0, 1.5])                      # kg
 KE = 1e6 * np.array([[3.0, -1.0, 0.0], [-1.0, 2.5, -1.5], [0.0, -1.5, 1.5]])   # N/m
@@ -143,14 +144,14 @@ def test_wheel_model_maps_piezo_modes_by_label():
 
 
 def test_open_circuit_wheel_through_the_squeal_integrator(tmp_path):
-    """End to end with [D]'s integrator (--wheel-ss): all circuits open (R = ∞) is the
+    """End to end with the squeal stage's integrator (--wheel-ss): all circuits open (R = ∞) is the
     bare wheel with the open-circuit frequency f_D = f_E √(1 + K²) (eq 16), exactly.
 
     One circuit couples to (2,0) only, so Θ C⁻¹ Θᵀ is diagonal and the open wheel is
     a modal model with Ω_D² = Ω_E² + Θ²/C; its damping term 2ζΩ_E q̇ is carried
     over by giving the bare model ζ Ω_E/Ω_D.
     """
-    squeal = pytest.importorskip("pipeline.squeal.stage", reason="engineer D's squeal stage is absent")
+    squeal = pytest.importorskip("pipeline.squeal.stage", reason="the squeal stage is absent")
     from pipeline.core.io import provenance, read_npz, write_json, write_npz
 
     n, s = 3, 1
@@ -171,8 +172,8 @@ def test_open_circuit_wheel_through_the_squeal_integrator(tmp_path):
               provenance())
     write_json(tmp_path / "open.json", {"scenario": "open", "paper_case": 1, "patches": True,
                                         "R_ohm": ["inf"], "L_H": [0.0]}, provenance())
-    ss = cs.main(tmp_path / "modes.npz", tmp_path / "coupling.npz", tmp_path / "open.json",
-                 tmp_path / "c" / "wheel_ss.npz", 1e4)
+    ss = write_coupled(tmp_path / "modes.npz", tmp_path / "coupling.npz", tmp_path / "open.json",
+                       tmp_path / "c" / "wheel_ss.npz", 1e4)
     params = Path(__file__).resolve().parents[1] / "params" / "curving.toml"
     squeal.main(tmp_path / "modes.npz", None, params, tmp_path / "sq_c", wheel_ss=ss,
                 t_end_s=0.05)
@@ -197,7 +198,7 @@ CAP_FULL = np.array([[2e-7, 5e-8], [5e-8, 1.5e-7]])   # F: two circuits coupled 
     (np.array([0.0, 1e3]), np.array([0.0, 0.0])),          # short and R
 ])
 def test_full_capacitance_matrix(R, L):
-    """A full C (e.g. [B]'s residual capacitance of a truncated model): the state space
+    """A full C (e.g. the piezo stage's residual capacitance of a truncated model): the state space
     (time-domain elimination) equals eq (4) ((Y + sC)⁻¹ in the frequency domain), and the
     open wheel is the physical K_E + α C⁻¹ αᵀ on the mass matrix."""
     f_short, Th, phi, _ = _modal()

@@ -4,8 +4,8 @@ Physics card
 ------------
 Reduced electromechanical model of the piezo-wheel (Hagood & von Flotow, J. Sound
 Vib. 146 (1991) 243-268, eq 11-12; Thomas, Deü & Ducarne, Int. J. Numer. Meth.
-Eng. 80 (2009) 235-268, eq 22-23) in the short-circuit modal basis of [B]
-(``results/piezo/coupling.npz``, pipeline/core/contracts.py)::
+Eng. 80 (2009) 235-268, eq 22-23) in the short-circuit modal basis of the piezo
+stage (``results/piezo/coupling.npz``, pipeline/core/contracts.py)::
 
     q̈_i + 2 ζ_i Ω_i q̇_i + Ω_i² q_i − Σ_j Θ_ij V_j = φ_c,iᵀ f        (1)
     Q_j = Σ_i Θ_ij q_i + C_j V_j                                     (2)
@@ -40,21 +40,18 @@ Inputs: ``results/piezo/coupling.npz`` (Θ, C^S, f_short, phi_contact), the
 scenario resolved by pipeline.scenarios.resolve (R_j, L_j), and ``results/modal/modes.npz``
 for ζ (eq 1) and the mode order the acoustic stage uses. Output:
 ``results/coupled/<scenario>/wheel_ss.npz`` (A, B, C_disp, C_vel, A_qdd, B_qdd,
-mode maps) and its summary of eigenvalue damping per target mode.
+mode maps) and its summary of eigenvalue damping per target mode, both written by
+``pipeline.scenarios.write_coupled``.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from pipeline.core.cli import run
 from pipeline.core.errors import ParameterError, ResultError
-from pipeline.core.io import provenance, read_json, read_npz, write_json, write_npz
 
 
 @dataclass
@@ -103,7 +100,7 @@ def blocks(f_short_hz, zeta, phi_contact, Theta, CS_F, R_ohm, L_H) -> Blocks:
     """Assemble the coupled state space of eq (1)-(3) (module card).
 
     With a full capacitance matrix C (circuits coupled through the structure's
-    truncated modes, [B]'s ``CS_matrix_F``) eq (2) reads Q = Θᵀq + C V. Short
+    truncated modes, the piezo stage's ``CS_matrix_F``) eq (2) reads Q = Θᵀq + C V. Short
     circuits (V = 0) drop out; on the others, r = dynamic ∪ open, V_r =
     G (Q_r − Θ_rᵀ q) with G = (C_rr)⁻¹ and Q = 0 on the open ones; so the
     wheel gets the stiffness Θ_r G Θ_rᵀ and each circuit j with a state sees
@@ -263,7 +260,7 @@ def least_damping(b: Blocks, f_short_hz, mode: int, band: float = 0.25) -> float
 
 def zeta_eq_frf(f_short_hz, zeta, Theta, CS_F, R_ohm, L_H, mode: int, n_freq: int = 4001,
                 band: float = 0.3) -> float:
-    """ζ_eq = 1/(2 max|H_ii/H_ii,static|) of the single-mode modal receptance (DESIGN.md §4).
+    """ζ_eq = 1/(2 max|H_ii/H_ii,static|) of the single-mode modal receptance.
 
     H_ii = [D(ω)⁻¹]_ii with D of eq (4) restricted to mode i, H_static = 1/Ω_i²;
     the maximum is searched over ±band around f_short (fine grid, n_freq points).
@@ -287,7 +284,7 @@ def align_twins(coupling: dict, rel_tol: float = 0.02) -> dict:
     lateral motion there. Θ and φ rotate with the modes. ``is_cos`` marks the kept
     partners; s is dropped: it couples to c through the circuits only via
     Σ_j cos mθ_j sin mθ_j over a group, which vanishes for the mirror-symmetric
-    groups of params/scenarios (see pipeline.scenarios.resolve).
+    groups of params/scenarios (see pipeline.scenarios.schema).
     """
     out = {k: np.array(v, copy=True) for k, v in coupling.items()}
     f = np.asarray(out["f_short_hz"], float)
@@ -371,7 +368,7 @@ def wheel_model(modes: dict, coupling: dict | None, R_ohm, L_H, keep: np.ndarray
       wheel, f = f_modes · f_short,piezo / f_free_wheel (the free bare wheel's
       same-label mode, ``free_wheel`` = results/modal/modes_free_wheel.npz; without
       it f_short,piezo itself), so that a wheelset pair split by the axle stays
-      split and the shunts see the frequency [B] tuned them to; or ``"bare"``:
+      split and the shunts see the frequency the piezo stage tuned them to; or ``"bare"``:
       modes.npz's frequency (the paper's method's).
 
     Unmatched modes keep no coupling. Modes outside ``keep`` become decoupled
@@ -405,7 +402,7 @@ def wheel_model(modes: dict, coupling: dict | None, R_ohm, L_H, keep: np.ndarray
                                      "n_nc": modes["n_nc"][i:i + 1],
                                      "family": modes["family"][i:i + 1]})[0]
                     f[i] *= fk / float(free_wheel["f_hz"][j]) if j >= 0 else 1.0
-        # [B]'s full capacitance of the reduced model (mutual terms from the truncated
+        # the piezo stage's full capacitance of the reduced model (mutual terms from the truncated
         # modes) when it is there, else the contract's diagonal CS_F
         C = coupling["CS_matrix_F"] if "CS_matrix_F" in coupling else coupling["CS_F"]
     else:
@@ -413,82 +410,3 @@ def wheel_model(modes: dict, coupling: dict | None, R_ohm, L_H, keep: np.ndarray
     f[~keep], zeta[~keep], phi[~keep] = PLACEHOLDER_F_HZ, PLACEHOLDER_ZETA, 0.0
     return blocks(f, zeta, phi, Th, C, R_ohm, L_H), f
 
-
-def _circuits_from_json(res: dict) -> tuple[np.ndarray, np.ndarray]:
-    R = np.array([np.inf if v == "inf" else float(v) for v in res["R_ohm"]])
-    return R, np.asarray(res["L_H"], float)
-
-
-def main(modes_npz, coupling_npz, resolved_json, output, f_max_hz: float = 1e4,
-         extra_inputs=(), freq: str = "piezo", free_wheel_npz=None) -> Path:
-    """Write the coupled wheel state space for one resolved scenario.
-
-    ``output`` (``results/coupled/<s>/wheel_ss.npz``) holds the keys the squeal
-    stage's ``--wheel-ss`` reads (A, B, C_disp, C_vel, A_qdd, B_qdd, f_hz,
-    n_modes); ``summary.json`` beside it the eigenvalue damping of each mode
-    the paper's method damps, coupled vs added.
-    """
-    modes, _ = read_npz(modes_npz)
-    res = read_json(resolved_json)
-    inputs = [modes_npz, resolved_json, *extra_inputs]
-    coupling = None
-    if res.get("patches"):
-        coupling, _ = read_npz(coupling_npz)
-        inputs.append(coupling_npz)
-    R, L = _circuits_from_json(res)
-    keep = retained(modes, f_max_hz)
-    free = None
-    if free_wheel_npz is not None and coupling is not None:
-        free, _ = read_npz(free_wheel_npz)
-        inputs.append(free_wheel_npz)
-    b, f = wheel_model(modes, coupling, R, L, keep, freq, free)
-    arrays = {"A": b.A, "B": b.B, "C_disp": b.C_disp, "C_vel": b.C_vel, "A_qdd": b.A_qdd,
-              "B_qdd": b.B_qdd, "f_hz": f, "n_modes": np.array(b.n_modes), "retained": keep,
-              "R_ohm": R, "L_H": L}
-    if coupling is not None:
-        arrays["coupling_index"] = match_modes(align_twins(coupling), modes)
-    prov = provenance(inputs, {"scenario": res["scenario"], "f_max_hz": f_max_hz, "freq": freq})
-    # eigenvalue damping of the axial modes that the paper's method damps
-    summ: dict[str, float] = {}
-    from pipeline.scenarios.resolve import zeta_added_from
-
-    for (m, n), z_add in zeta_added_from(res).items():
-        hit = np.flatnonzero((modes["m_nd"] == m) & (modes["n_nc"] == n)
-                             & (modes["family"].astype(str) == "axial") & keep)
-        if hit.size:
-            i = int(hit[0])
-            summ[f"zeta_least_coupled_{m}_{n}"] = least_damping(b, f, i)
-            summ[f"zeta_paper_method_{m}_{n}"] = float(modes["zeta"][i]) + z_add
-            summ[f"f_coupled_model_hz_{m}_{n}"] = float(f[i])
-            summ[f"f_bare_hz_{m}_{n}"] = float(modes["f_hz"][i])
-    out = write_npz(output, arrays, prov)
-    write_json(Path(output).with_name("summary.json"), summ, prov)
-    return out
-
-
-def cli(argv: list[str] | None = None) -> None:
-    """Command line: ``python -m pipeline.scenarios.coupled MODES COUPLING RESOLVED -o OUT``."""
-    ap = argparse.ArgumentParser(prog="python -m pipeline.scenarios.coupled",
-                                 description="coupled wheel + shunt circuits state space")
-    ap.add_argument("modes", help="results/modal/modes.npz")
-    ap.add_argument("coupling", help="results/piezo/coupling.npz")
-    ap.add_argument("resolved", help="results/scenarios/<name>.json (pipeline.scenarios.resolve)")
-    ap.add_argument("--params", default=None,
-                    help="params/curving.toml: simulation.f_max_hz (squeal mode cut-off)")
-    ap.add_argument("--freq", choices=("piezo", "bare"), default="piezo",
-                    help="wheel frequencies: piezo short circuit (default) or modes.npz")
-    ap.add_argument("--free-wheel", default=None,
-                    help="results/modal/modes_free_wheel.npz: the patches' frequency shift")
-    ap.add_argument("-o", "--output", required=True)
-    a = ap.parse_args(argv)
-    f_max, extra = 1e4, []
-    if a.params is not None:
-        from pipeline.core.params import flatten, read_toml
-
-        f_max = float(flatten(read_toml(a.params))["simulation.f_max_hz"])
-        extra = [a.params]
-    main(a.modes, a.coupling, a.resolved, a.output, f_max, extra, a.freq, a.free_wheel)
-
-
-if __name__ == "__main__":
-    raise SystemExit(run(cli))
