@@ -273,8 +273,8 @@ def test_bending_only_lateral_rail_tends_to_the_winkler_closed_form(beams):
     Ls = p["sleeper_spacing_m"]
     Hc = np.array([tb.winkler_timoshenko_receptance(w, beam, support_stiffness(p, w)["lat"]
                                                    / Ls)[0] for w in om])   # the seat smeared
-    # n = 8 (L_s/8 = 75 mm, 4 elements of 19 mm): measured ≤ 0.09 % up to 2 kHz (mid-span and
-    # above a seat); the rest is the element discretisation, which grows with frequency
+    # n = 8 (L_s/8 = 75 mm, 4 elements of 19 mm): close to the smeared seat up to 2 kHz (mid-span
+    # and above a seat); the rest is the element discretisation, which grows with frequency
     with openblas_threads(1):   # small batched solves (as in production)
         m8, s8 = _bending_only(beam, p, f, 8, ne=4)
         m4, _ = _bending_only(beam, p, f, 4, ne=8)
@@ -282,13 +282,13 @@ def test_bending_only_lateral_rail_tends_to_the_winkler_closed_form(beams):
     e8 = np.maximum(np.abs(m8 / Hc - 1), np.abs(s8 / Hc - 1))
     assert np.all(e8 < 2e-3)
     # the difference is the discreteness of the seats: it falls with the seat spacing at a
-    # fixed element length (18.75 mm): measured ratio 3.5-4.5 from n = 4 to n = 8 below 1 kHz
+    # fixed element length (18.75 mm), from n = 4 to n = 8 below 1 kHz
     e4m, e8m = np.abs(m4 / Hc - 1), np.abs(m8 / Hc - 1)
     assert np.all(e4m[f <= 1000] > 2.5 * e8m[f <= 1000])
     # production seats (n = 1) below the sleeper's own resonance on the ballast (112 Hz),
     # well below the pinned-pinned frequency (555 Hz): the static decay length
-    # (4 EI/k_f)^(1/4) = 0.55 m at 50 Hz is close to L_s, so the seats are felt: measured
-    # +2.4..+3.7 % at mid-span and −0.5..−1.9 % above a seat; the smeared seat lies between
+    # (4 EI/k_f)^(1/4) = 0.55 m at 50 Hz is close to L_s, so the seats are felt: more compliant
+    # at mid-span, stiffer above a seat; the smeared seat lies between
     low = f <= 100
     assert np.all(np.abs(s1) < np.abs(Hc[low])) and np.all(np.abs(Hc[low]) < np.abs(m1))
     assert np.all(np.abs(m1 / Hc[low] - 1) < 0.05)
@@ -299,8 +299,8 @@ def test_head_roll_makes_the_lateral_contact_more_compliant(stage, beams):
     out, summ, z, rec = stage
     f = rec["f_hz"]
     ratio = np.abs(rec["H_lat_contact"] / rec["H_lat_bending_contact"])
-    # at 200 Hz the head-roll model is ~2.1x (6.5 dB) more compliant at the contact point:
-    # asserted > 1.5 (3.5 dB); from 50 to 500 Hz the smallest ratio is 1.56 (at 239 Hz)
+    # at 200 Hz the head-roll model is clearly more compliant at the contact point (more than
+    # 1.5x, 3.5 dB), and more than 1.2x everywhere from 50 to 500 Hz
     assert summ["receptance_lateral_head_roll_over_bending_200hz"] > 1.5
     assert summ["receptance_lateral_head_roll_over_bending_200hz"] == pytest.approx(
         outputs.interp_abs(f, rec["H_lat_contact"], 200.0)
@@ -308,8 +308,8 @@ def test_head_roll_makes_the_lateral_contact_more_compliant(stage, beams):
     assert np.all(ratio[(f >= 50) & (f <= 500)] > 1.2)
     # and the difference is the section's deformation: with the web, the torsion and the
     # rotational pad 1000x stiffer the multiple-beam rail becomes the bending-only beam
-    # (measured on this section: within 0.09 % up to 400 Hz, 0.7 % at 1 kHz; what remains is
-    # the shear stiffness of two flanges, Σ κGA 29 % above the whole section's, and the web)
+    # (what remains is the shear stiffness of two flanges, whose Σ κGA exceeds the whole
+    # section's, and the web)
     _, lat, beam = beams
     p = schema.load()
     fs = np.array([50.0, 100.0, 200.0, 300.0, 400.0, 700.0, 1000.0])

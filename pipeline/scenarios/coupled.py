@@ -409,4 +409,3 @@ def wheel_model(modes: dict, coupling: dict | None, R_ohm, L_H, keep: np.ndarray
         C, R_ohm, L_H = np.zeros(0), np.zeros(0), np.zeros(0)
     f[~keep], zeta[~keep], phi[~keep] = PLACEHOLDER_F_HZ, PLACEHOLDER_ZETA, 0.0
     return blocks(f, zeta, phi, Th, C, R_ohm, L_H), f
-

@@ -81,7 +81,6 @@ class Resolved:
         }
 
 
-
 def _design(piezo: dict[str, Any], key: str, source: str, mode: tuple[int, int]) -> float:
     if key not in piezo:
         raise ParameterError(f"{source}: no shunt design for mode {mode} ({key!r} missing from "
@@ -96,7 +95,6 @@ def eq1_zeta(n_nc: np.ndarray, family: np.ndarray) -> np.ndarray:
     """Modal damping of eq 1 (η read as ζ), as the piezo stage applies it to its modes."""
     z = np.where(np.asarray(n_nc) == 0, 1e-3, np.where(np.asarray(n_nc) == 1, 1e-2, 1e-4))
     return np.where(np.asarray(family).astype(str) == "rigid", 0.0, z)
-
 
 
 def paper_method_damping(coupling: dict[str, np.ndarray], R_ohm: np.ndarray, L_H: np.ndarray,
@@ -132,7 +130,6 @@ def paper_method_damping(coupling: dict[str, np.ndarray], R_ohm: np.ndarray, L_H
                            lambda wk: np.diag(2j * zeta * om * wk))
     H_static = phi[j] ** 2 / lam[j]
     return float(1.0 / (2.0 * np.max(np.abs(H / H_static))) - zeta[j])
-
 
 
 def _circuits(sc: Scenario, piezo: dict[str, Any] | None) -> tuple[np.ndarray, np.ndarray]:
@@ -253,4 +250,3 @@ def zeta_added_from(resolved: dict[str, Any]) -> dict[tuple[int, int], float]:
         if mt:
             out[(int(mt.group(1)), int(mt.group(2)))] = float(v)
     return out
-

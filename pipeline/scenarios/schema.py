@@ -190,4 +190,3 @@ def load(path: str | Path) -> Scenario:
     """Read and validate ``params/scenarios/<name>.toml``."""
     path = Path(path)
     return parse(read_toml(path), path.stem, source=str(path))
-

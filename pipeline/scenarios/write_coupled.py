@@ -86,8 +86,6 @@ def write(modes_npz, coupling_npz, resolved_json, output, f_max_hz: float = F_MA
     return out
 
 
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``python -m pipeline scenarios coupled``."""
     p.add_argument("--modes", required=True, help="results/modal/modes.npz")

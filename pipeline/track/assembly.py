@@ -123,4 +123,3 @@ def assemble(x, eta, ndof, element_blocks, node_blocks, supports, patterns,
     return Chain(x=x, ndof=ndof, K=_band(K, bw), C=np.zeros((2 * bw + 1, n), complex),
                  M=_band(M, bw), S={k: _band(v, bw) for k, v in S.items()},
                  support_nodes=np.asarray(supports))
-

@@ -125,4 +125,3 @@ def pinned_pinned_frequency(L: float, b: Beam, n: int = 1) -> float:
     a2, a1, a0 = b.rhoA * b.rhoI, -(b.rhoA * (b.EI * k**2 + s) + b.rhoI * s * k**2), b.EI * s * k**4
     w2 = 2 * a0 / (-a1 + np.sqrt(a1**2 - 4 * a2 * a0))   # the lower root, without cancellation
     return float(np.sqrt(w2) / (2 * np.pi))
-

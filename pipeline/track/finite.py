@@ -49,7 +49,6 @@ def _mesh(p: dict):
     return x, supports, eta
 
 
-
 def vertical_model(beam: Beam, p: dict, kf: complex = 0.0, supported: bool = True) -> Chain:
     """Finite vertical rail: one Timoshenko beam (w, ψ per node) on discrete supports.
 
@@ -58,8 +57,7 @@ def vertical_model(beam: Beam, p: dict, kf: complex = 0.0, supported: bool = Tru
     x, supports, eta = _mesh(p)
     ndof, elem, node, pat = single_beam_parts(beam, kf)
     return assemble(x, eta, ndof, elem, node, supports if supported else [],
-                     pat if supported else {})
-
+                    pat if supported else {})
 
 
 def lateral_model(r: LateralRail, p: dict) -> Chain:
@@ -67,7 +65,6 @@ def lateral_model(r: LateralRail, p: dict) -> Chain:
     x, supports, eta = _mesh(p)
     ndof, elem, node, pat = lateral_parts(r)
     return assemble(x, eta, ndof, elem, node, supports, pat)
-
 
 
 def load_nodes(p: dict, x: np.ndarray) -> dict:
@@ -117,4 +114,3 @@ def decay_rate(along: np.ndarray, x: np.ndarray, i0: int, x_end: float) -> np.nd
     r2 = np.abs(along[:, sel] / along[:, [i0]]) ** 2
     dx = np.gradient(xs)
     return 10 * np.log10(np.e) / (r2 * dx).sum(axis=1)
-

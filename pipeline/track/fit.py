@@ -166,4 +166,3 @@ def passive_fit(s, H, n_poles: int, iterations: int, band, f_max_hz: float, d: s
     raise PipelineError(f"track: no passive {d} state-space fit near {key} = {n_poles} "
                         f"(min Re Y in m/(N s) per pole count: {'; '.join(tried)}); "
                         f"change {key}")
-

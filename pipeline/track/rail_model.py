@@ -66,7 +66,6 @@ def single_beam_parts(beam: Beam, kf: complex = 0.0, seat: str = "vert"):
     return 2, elem, (lambda w: []), {seat: [1.0, 0.0]}
 
 
-
 @dataclass(frozen=True)
 class LateralRail:
     """Multiple-beam rail for the lateral direction (SI). z are heights above the foot."""
@@ -123,7 +122,6 @@ def lateral_parts(r: LateralRail):
     return 6, elem, node, {"lat": g_lat, "rot": g_rot}
 
 
-
 def support_stiffness(p: dict, omega: float) -> dict:
     """Dynamic stiffness of a rail seat (N/m, N m/rad) with the sleeper condensed."""
     out = {}
@@ -135,7 +133,6 @@ def support_stiffness(p: dict, omega: float) -> dict:
     out["rot"] = p["lateral.pad_rot_stiffness_N_m_rad"] + 1j * omega * \
         p["lateral.pad_rot_damping_N_m_s_rad"]
     return out
-
 
 
 def section_beam(props: dict, solid, direction: str) -> Beam:
@@ -192,4 +189,3 @@ def lateral_contact_vector(r: LateralRail) -> np.ndarray:
     g = np.zeros(6)
     g[0], g[2] = 1.0, -(r.height - r.z_head)
     return g
-

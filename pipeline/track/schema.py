@@ -88,4 +88,3 @@ def load(path: str | Path = TRACK) -> dict:
         if p[f"fit.n_poles_{d}"] % 2:
             raise ParameterError(f"{src}: fit.n_poles_{d} must be even (conjugate pairs)")
     return p
-

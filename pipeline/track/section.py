@@ -162,7 +162,7 @@ def _shear_centre(basis: Basis, gpsi, A, yc, zc, Iv, Il, Iyz):
     return ys, zs, gamma
 
 
-def _kappa(basis: Basis, K, ones, nu: float, A, yc, zc, I, along_z: bool) -> float:
+def _kappa(basis: Basis, K, ones, nu: float, A, yc, zc, second_moment, along_z: bool) -> float:
     """Timoshenko shear coefficient for a shear force along z (or y) (module card)."""
     beta = nu / (2 * (1 + nu))
 
@@ -188,7 +188,7 @@ def _kappa(basis: Basis, K, ones, nu: float, A, yc, zc, I, along_z: bool) -> flo
         bz = grad(w["chi"])[1] + az
         return by**2 + bz**2
 
-    return I**2 / (A * float(energy.assemble(basis, chi=basis.interpolate(chi))))
+    return second_moment**2 / (A * float(energy.assemble(basis, chi=basis.interpolate(chi))))
 
 
 def properties(points: np.ndarray, triangles: np.ndarray, nu: float) -> Properties:

@@ -36,6 +36,16 @@ per lateral force at its axis. Point receptances H = u/F (m/N) do not depend on
 the sign convention of the axis, so they hold for the contract's +2 (field side)
 and +3 (down). Mobility Y = iωH (m/(N s)).
 
+Verification (tests/test_track.py): a Timoshenko beam on a continuous Winkler
+foundation against its closed form; pinned-pinned frequencies of a 0.6 m span
+against the simply supported Timoshenko beam; decay rates along the rail (EN
+15461) against the closed-form wavenumber; the periodic solver against the finite
+track with absorbing ends; the bending-only rail with each seat split into n
+seats of 1/n the stiffness, damping and sleeper mass at L_s/n tending to the
+Winkler closed form; the rigid-section limit of the multiple-beam model (web,
+torsion and rotational pad stiffened 1000×) against the bending-only rail; the
+fit (stable, passive, C B = 0).
+
 OpenBLAS runs single-threaded here: the work is many small dense solves.
 
 Inputs: track parameters, rail profile, materials. Output: a dict of arrays,
