@@ -4,7 +4,8 @@ Card
 ----
 Reads ``results/track/receptance.npz`` (receptances at mid-span and above a
 sleeper, the fitted contact receptances, decay rates) and
-``results/track/summary.json`` (the track model's pinned-pinned frequencies);
+``results/track/summary.json`` (the track model's pinned-pinned frequencies, the
+sleeper spacing);
 recomputes nothing. Top: |Y| = |iωH| of the vertical and the multiple-beam
 lateral rail at mid-span and above a sleeper, their state-space fits at the
 contact, and the bending-only lateral rail (no head roll) at the contact; the
@@ -64,7 +65,8 @@ def figure(receptance_npz: str | Path, summary_json: str | Path, path: str | Pat
         axs[2].semilogx(f, rec[f"decay_{'vertical' if d == 'vert' else 'lateral'}_db_per_m"],
                         color=c, label=lab)
     axs[0].set_ylabel("point mobility |Y| (m/(N s))")
-    axs[0].set_title("UIC60 track, L_s = 0.6 m (Table 4): point mobility at the railhead")
+    axs[0].set_title(f"UIC60 track, sleeper spacing L_s = {summ['sleeper_spacing_m']:g} m, "
+                     "supports of Table 4: point mobility at the railhead")
     axs[1].set_ylabel("phase of Y (°)")
     axs[1].set_ylim(-100, 100)
     axs[2].set_ylabel("decay rate (dB/m)")

@@ -69,6 +69,7 @@ def summary(r: dict) -> dict:
         "fit_order_vertical": int(r["fits"]["vert"]["A"].shape[0]),
         "fit_order_lateral": int(r["fits"]["lat"]["A"].shape[0]),
         "contact_position_in_bay": r["p"]["contact.position_in_bay"],
+        "sleeper_spacing_m": r["p"]["sleeper_spacing_m"],
     }
     for name in ("head", "web", "foot"):
         q = r["regions"][name]
