@@ -135,6 +135,41 @@ def one_sided_power(
     return np.fft.rfftfreq(n, 1.0 / fs_hz), power
 
 
+def _checked_record(p_pa: np.ndarray, weighting: str | None) -> np.ndarray:
+    """The pressure record as a float array; refuses an empty or non-finite one."""
+    p = np.asarray(p_pa, dtype=float)
+    if p.ndim != 1 or p.size < 2:
+        raise ParameterError(
+            f"band_levels: empty time window ({p.size} samples); "
+            "the analysis window holds no samples"
+        )
+    if not np.all(np.isfinite(p)):
+        raise ParameterError("band_levels: the pressure record holds NaN or inf")
+    if weighting not in (None, "A"):
+        raise ParameterError(f"band_levels: weighting = {weighting!r}; use None or 'A'")
+    return p
+
+
+def _check_resolution(x, f1, f2, fs_hz: float, n: int, window: str) -> None:
+    """Refuse bands above the Nyquist frequency or narrower than the window's bins allow."""
+    if f2[-1] > fs_hz / 2:
+        raise ParameterError(
+            f"band_levels: sampling rate {fs_hz:g} Hz too low for the "
+            f"{nominal_hz(x[-1])[0]:g} Hz band (upper edge {f2[-1]:.1f} Hz "
+            f"> Nyquist {fs_hz / 2:g} Hz)"
+        )
+    df = fs_hz / n
+    min_bins = 4 if window == "hann" else 1
+    narrow = (f2 - f1) < min_bins * df
+    if np.any(narrow):
+        k = int(np.argmax(narrow))
+        raise ParameterError(
+            f"band_levels: window {n / fs_hz:.4g} s too short for the "
+            f"{nominal_hz(x[k])[0]:g} Hz band (width {f2[k] - f1[k]:.1f} Hz "
+            f"< {min_bins} bins of {df:.1f} Hz)"
+        )
+
+
 def band_levels(
     p_pa: np.ndarray,
     fs_hz: float,
@@ -172,34 +207,10 @@ def band_levels(
         empty record, sampling rate too low for the highest band (its upper edge
         above the Nyquist frequency), or a band narrower than the FFT bin width.
     """
-    p = np.asarray(p_pa, dtype=float)
-    if p.ndim != 1 or p.size < 2:
-        raise ParameterError(
-            f"band_levels: empty time window ({p.size} samples); "
-            "the analysis window holds no samples"
-        )
-    if not np.all(np.isfinite(p)):
-        raise ParameterError("band_levels: the pressure record holds NaN or inf")
-    if weighting not in (None, "A"):
-        raise ParameterError(f"band_levels: weighting = {weighting!r}; use None or 'A'")
+    p = _checked_record(p_pa, weighting)
     x = bands_between(f_lo_hz, f_hi_hz)
     f1, f2 = band_edges_hz(x)
-    if f2[-1] > fs_hz / 2:
-        raise ParameterError(
-            f"band_levels: sampling rate {fs_hz:g} Hz too low for the "
-            f"{nominal_hz(x[-1])[0]:g} Hz band (upper edge {f2[-1]:.1f} Hz "
-            f"> Nyquist {fs_hz / 2:g} Hz)"
-        )
-    df = fs_hz / p.size
-    min_bins = 4 if window == "hann" else 1
-    narrow = (f2 - f1) < min_bins * df
-    if np.any(narrow):
-        k = int(np.argmax(narrow))
-        raise ParameterError(
-            f"band_levels: window {p.size / fs_hz:.4g} s too short for the "
-            f"{nominal_hz(x[k])[0]:g} Hz band (width {f2[k] - f1[k]:.1f} Hz "
-            f"< {min_bins} bins of {df:.1f} Hz)"
-        )
+    _check_resolution(x, f1, f2, fs_hz, p.size, window)
     f, power = one_sided_power(p, fs_hz, window)
     if weighting == "A":
         w = np.zeros_like(f)

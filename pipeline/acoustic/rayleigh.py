@@ -1,0 +1,189 @@
+"""Pressure at field points by the Rayleigh integral (paper eq 11): the two evaluators.
+
+Rayleigh integral (paper eq 11; Kinsler, Frey et al., *Fundamentals of
+Acoustics*, 4th ed., §7.4; Pierce, *Acoustics*, §5.2), pressure at a field
+point P in front of a plane baffled radiator:
+
+    p(P, t) = (ρ0 / 2π) ∫_A a_n(Q, t − R/c0) / R dA,     R = |P − Q|
+
+with a_n the normal acceleration (m/s²), ρ0 (kg/m³) and c0 (m/s) from
+:func:`pipeline.core.materials.air`, summed over the panels of a
+:class:`pipeline.acoustic.radiator.Radiator` with the delayed modal signals of
+pipeline.acoustic.signals.
+
+Two evaluators share that interpolation (and agree to round-off, tested):
+* :func:`pressure_at` — direct delay-and-sum over panels for a few output
+  times at many points (the Fig 15 maps; numba, parallel over points);
+* :func:`pressure_series` — per field point, one FIR kernel per mode on the
+  fine grid (the panel weights W_ij split linearly onto the two fine delay bins
+  around τ_j), convolved with the upsampled q̈_i by FFT: long records at few
+  points (spectra, Fig 14b, Fig 20 RMS maps).
+
+Field points on or behind the radiating surface are refused (eq 11 holds only in
+front of it). Output: pressures in Pa.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.fft import irfft, next_fast_len, rfft
+
+from pipeline.acoustic.kernels import delay_sum, kernels, panel_signals
+from pipeline.acoustic.radiator import Radiator
+from pipeline.acoustic.signals import PAD, Signals, upsample_segment
+from pipeline.core.errors import ParameterError
+
+
+def check_points(rad: Radiator, points: np.ndarray) -> np.ndarray:
+    """Return points (N, 3); refuse any on or behind the radiating surface (eq 11 validity)."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    if pts.ndim != 2 or pts.shape[1] != 3 or not np.all(np.isfinite(pts)):
+        raise ParameterError("field points must be finite (N, 3) coordinates X1, X2, X3 in m")
+    bad = pts[:, 1] <= rad.y_front + 1e-9
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise ParameterError(
+            f"field point {k} at X2 = {pts[k, 1]:.4g} m is on or behind the radiating "
+            f"surface (its front is at X2 = {rad.y_front:.4g} m); the Rayleigh "
+            "integral (eq 11) holds only in front of it"
+        )
+    return pts
+
+
+def _delay_bounds(rad: Radiator, pts: np.ndarray, c0: float) -> tuple[float, float]:
+    """Bounds on min and max delay R/c0 over all point-panel pairs (bounding box, s)."""
+    lo, hi = rad.xyz.min(axis=0), rad.xyz.max(axis=0)
+    dmin = np.linalg.norm(np.maximum(np.maximum(lo - pts, pts - hi), 0.0), axis=1)
+    dmax = np.linalg.norm(np.maximum(np.abs(pts - lo), np.abs(pts - hi)), axis=1)
+    return float(dmin.min() / c0), float(dmax.max() / c0)
+
+
+def pressure_at(
+    rad: Radiator,
+    rho0: float,
+    c0: float,
+    sig: Signals,
+    points: np.ndarray,
+    times: np.ndarray,
+    U: int,
+    block: int = 1024,
+) -> np.ndarray:
+    """Pressure p (Pa), shape (N, T), at ``points`` (N, 3) and ``times`` (T,) by delay-and-sum.
+
+    Direct Rayleigh sum (eq 11) over all panels; the panel accelerations are
+    formed on the fine grid from the upsampled modal accelerations.
+    """
+    pts = check_points(rad, points)
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    if times.size == 0:
+        raise ParameterError("pressure_at: empty time window (no output times)")
+    dt_out = (times[-1] - times[0]) / (times.size - 1) if times.size > 1 else 1.0 / sig.fs
+    if times.size > 1 and np.max(np.abs(np.diff(times) - dt_out)) > 1e-9 / sig.fs:
+        raise ParameterError("pressure_at: output times must be uniformly spaced")
+    tau_lo, tau_hi = _delay_bounds(rad, pts, c0)
+    n_start = math.floor((times.min() - tau_hi - sig.t0) * sig.fs) - 2
+    n_stop = math.ceil((times.max() - tau_lo - sig.t0) * sig.fs) + 3
+    qf, n0 = upsample_segment(sig, n_start, n_stop, U)
+    t_fine0 = sig.t0 + n0 / sig.fs
+    fsf = sig.fs * U
+    mu, inv, _ = rad.cos_table()
+    # a[s, mu, k]: lateral acceleration amplitude of harmonic mu on segment s (m/s²)
+    nf = qf.shape[0]
+    a = np.zeros((rad.u_lat.shape[1], mu.size, nf))  # contiguous (M, nf) per segment
+    for iu in range(mu.size):
+        sel = inv == iu
+        a[:, iu, :] = rad.u_lat[sel].T @ qf[:, sel].T
+    # panels are ring-major (revolve): ring q holds panels ring_start[q] .. ring_start[q+1]
+    start = rad.ring_start
+    out = np.zeros((pts.shape[0], times.size))
+    x_first = (times[0] - t_fine0) * fsf
+    q0 = 0
+    while q0 < start.size - 1:
+        q1 = q0 + 1
+        while q1 < start.size - 1 and start[q1 + 1] - start[q0] <= block:
+            q1 += 1
+        j0, j1 = start[q0], start[q1]
+        panel = np.empty((j1 - j0, nf))
+        panel_signals(a, rad.seg[j0:j1], rad.theta[j0:j1], mu.astype(float), panel)
+        delay_sum(
+            pts,
+            rad.xyz[j0:j1],
+            rad.area[j0:j1],
+            panel,
+            x_first,
+            dt_out * fsf,
+            c0,
+            fsf,
+            times.size,
+            out,
+            64,
+        )
+        q0 = q1
+    return out * (rho0 / (2 * np.pi))
+
+
+def pressure_series(
+    rad: Radiator, rho0: float, c0: float, sig: Signals, point: np.ndarray, n0: int, n1: int, U: int
+) -> np.ndarray:
+    """Pressure p (Pa) at one point at the original samples n0 ≤ n < n1 (per-mode FIR kernels)."""
+    return pressure_series_many(rad, rho0, c0, [sig], np.atleast_2d(point), n0, n1, U)[0, 0]
+
+
+def pressure_series_many(
+    rad: Radiator,
+    rho0: float,
+    c0: float,
+    sigs: list[Signals],
+    points: np.ndarray,
+    n0: int,
+    n1: int,
+    U: int,
+    reduce=None,
+) -> np.ndarray:
+    """Pressure records at several points for several responses sampled alike.
+
+    For each point the per-mode FIR kernels g_i[k] (panel weights split onto the
+    fine delay grid, delays measured from a whole-sample delay D common to all
+    points) are built once and applied to every response by FFT convolution with
+    its upsampled q̈_i. Returns (len(sigs), N, n1 − n0) pressures (Pa), or
+    ``reduce(p)`` per record (e.g. the mean square) with shape (len(sigs), N).
+    """
+    pts = check_points(rad, points)
+    if n1 <= n0:
+        raise ParameterError(f"pressure_series: empty time window (samples {n0}..{n1})")
+    fs = sigs[0].fs
+    tau_lo, tau_hi = _delay_bounds(rad, pts, c0)
+    D = math.floor(tau_lo * fs)  # whole original samples of delay
+    tau0 = D / fs
+    fsf = fs * U
+    L = math.floor((tau_hi - tau0) * fsf) + 2
+    Lo = math.ceil(L / U) + 1
+    s0 = n0 - D - Lo
+    N = next_fast_len((n1 - D - s0) * U + L)
+    # modes whose q̈ is identically zero over the segment (not retained by the
+    # squeal model, or silent) contribute nothing: they are skipped (exact)
+    lo, hi = max(s0 - PAD, 0), max(min(n1 - D + PAD, sigs[0].qddot.shape[0]), 0)
+    active = np.zeros(rad.n_modes, bool)
+    for sig in sigs:
+        active |= np.any(sig.qddot[lo:hi] != 0.0, axis=0)
+    if not np.any(active):
+        active[0] = True
+    act = np.nonzero(active)[0]
+    Q = [rfft(upsample_segment(sig, s0, n1 - D, U, act)[0], N, axis=0) for sig in sigs]
+    mu, inv, cm = rad.cos_table()
+    inv = np.ascontiguousarray(inv[act])
+    u_act = np.ascontiguousarray(rad.u_lat[act])
+    F = (np.arange(n0, n1) - D - s0) * U
+    scale = rho0 / (2 * np.pi)
+    shape = (len(sigs), pts.shape[0]) if reduce else (len(sigs), pts.shape[0], n1 - n0)
+    out = np.zeros(shape)
+    for ip, pt in enumerate(pts):
+        g = kernels(pt, rad.xyz, rad.area, rad.seg, cm, inv, u_act, c0, tau0, fsf, L)
+        G = rfft(g, N, axis=1)
+        for k, Qk in enumerate(Q):
+            p = irfft(np.einsum("ki,ik->k", Qk, G), N)[F] * scale
+            out[k, ip] = reduce(p) if reduce else p
+    return out
+
