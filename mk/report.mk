@@ -4,15 +4,17 @@
 # It depends on every other final result: those are collected in ALL_TARGETS by
 # all mk/*.mk files, some of which are read after this one, so the prerequisite
 # list is expanded a second time, after all makefiles are read.
+# The scenario comparison and its figures of each operating case: mk/cases/report.mk.
 
 REPORT := $(R)/report.md
+# the per-scenario inputs of the scenario figures, relative to a case root
+REPORT_SCEN_IN = $(SCENARIOS:%=squeal/%/response.npz) $(SCENARIOS:%=acoustic/%/spectrum_1m.npz)
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html
-$(REPORT) $(R)/report.html &: pipeline/report/stage.py pipeline/report/cases.py pipeline/report/html.py \
-           params/paper_values.toml params/paper_case.toml $(COMMON) \
+$(REPORT) $(R)/report.html &: $(SRC.report.report) params/paper_values.toml params/paper_case.toml \
            $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) | $(ENV)
-	$(PY) -m pipeline.report.stage report --results $(R) --paper params/paper_values.toml -o $(REPORT)
+	$(PIPE) report report --results $(R) --paper params/paper_values.toml --out $(REPORT)
 
 report: $(REPORT) ## results/report.md and report.html (self-contained): the paper's numbers beside ours, every figure
 .PHONY: report

@@ -1,4 +1,4 @@
-"""Rayleigh radiation (pipeline.acoustic.stage): baffled piston, symmetry, evaluators, stage, bad input.
+"""Rayleigh radiation (pipeline.acoustic): baffled piston, symmetry, evaluators, stage, bad input.
 
 Fixtures follow the contract of pipeline/core/contracts.py exactly (synthetic data;
 the real modal and squeal files come from the modal and squeal stages).
@@ -12,8 +12,10 @@ import sys
 import numpy as np
 import pytest
 
-from pipeline.acoustic import stage as ac
-from pipeline.acoustic import bands
+from pipeline.__main__ import main as pipeline_main
+from pipeline.acoustic import bands, field, piston, radiator, rayleigh, settings, signals
+from pipeline.acoustic.compare import compare
+from pipeline.acoustic.run import run
 from pipeline.core.errors import ParameterError
 from pipeline.core.io import provenance, read_npz, write_npz
 from pipeline.core.materials import air
@@ -93,7 +95,7 @@ def exact_tone_amplitude(rad, pt, f_hz, amps):
 
 
 def _fit(p, t, f):
-    return ac._fit_amplitude(p, t, f)
+    return piston._fit_amplitude(p, t, f)
 
 
 # ----------------------------------------------------------------------------- piston
@@ -105,7 +107,7 @@ A_PISTON = 0.2
 
 @pytest.fixture(scope="module")
 def coarse_piston():
-    return ac.piston_radiator(A_PISTON, round(A_PISTON / H_COARSE), 64)
+    return radiator.piston_radiator(A_PISTON, round(A_PISTON / H_COARSE), 64)
 
 
 def test_piston_area_is_exact(coarse_piston):
@@ -122,19 +124,19 @@ def test_piston_on_axis_transient(coarse_piston, method):
     Tp, V = 1e-3, 1e-3
     t = np.arange(0.0, 0.01, 1 / FS)
     acc = np.where((t > 0) & (t < Tp), V * np.pi / Tp * np.sin(2 * np.pi * t / Tp), 0.0)
-    sig = ac.Signals(0.0, FS, acc[:, None])
+    sig = signals.Signals(0.0, FS, acc[:, None])
 
     def v(tt):
         return np.where((tt > 0) & (tt < Tp), 0.5 * V * (1 - np.cos(2 * np.pi * tt / Tp)), 0.0)
 
-    U = ac.upsample_factor(FS, 7080.0, 0.05)
+    U = signals.upsample_factor(FS, 7080.0, 0.05)
     for z in (0.05, 0.3, 1.0):
         pt = np.array([0.0, z, 0.0])
         if method == "series":
-            p = ac.pressure_series(coarse_piston, RHO, C0, sig, pt, 0, t.size, U)
+            p = rayleigh.pressure_series(coarse_piston, RHO, C0, sig, pt, 0, t.size, U)
         else:
-            p = ac.pressure_at(coarse_piston, RHO, C0, sig, pt[None], t, U)[0]
-        pe = ac.piston_exact_transient(v, z, A_PISTON, t, RHO, C0)
+            p = rayleigh.pressure_at(coarse_piston, RHO, C0, sig, pt[None], t, U)[0]
+        pe = piston.piston_exact_transient(v, z, A_PISTON, t, RHO, C0)
         assert abs(10 * np.log10(np.sum(p**2) / np.sum(pe**2))) < 0.1
         assert np.linalg.norm(p - pe) / np.linalg.norm(pe) < 0.03
 
@@ -143,9 +145,9 @@ def test_piston_on_axis_transient(coarse_piston, method):
 def test_piston_on_axis_harmonic(coarse_piston, method):
     """Exact on-axis amplitude 2ρ0c0U|sin(k(√(z²+a²)−z)/2)| at 2 kHz (ka = 7.3), within 0.5 dB
     where it is within 20 dB of its maximum (the midpoint error is O((h/λ)²) ≈ 1-2 %)."""
-    U = ac.upsample_factor(FS, 7080.0, 0.05)
+    U = signals.upsample_factor(FS, 7080.0, 0.05)
     z = np.array([0.05, 0.1, 0.2, 0.4, 0.8, 1.5])
-    num, ex = ac.piston_harmonic_on_axis(coarse_piston, A_PISTON, 2000.0, z, RHO, C0, FS, U, method)
+    num, ex = piston.piston_harmonic_on_axis(coarse_piston, A_PISTON, 2000.0, z, RHO, C0, FS, U, method)
     ok = ex > 0.1 * 2 * RHO * C0 * 1e-3
     assert ok.sum() >= 4
     assert np.max(np.abs(20 * np.log10(num[ok] / ex[ok]))) < 0.5
@@ -155,11 +157,11 @@ def test_piston_far_field_directivity():
     """|p(ϑ)|/|p(0)| against 2J1(ka sinϑ)/(ka sinϑ), ka = 3, r = 10 m (67 Rayleigh distances),
     a = 0.1 m on 1 cm rings and 32 angular panels; within 0.5 dB down to −20 dB."""
     a = 0.1
-    rad = ac.piston_radiator(a, 10, 32)
+    rad = radiator.piston_radiator(a, 10, 32)
     f = 3.0 / a * C0 / (2 * np.pi)
-    U = ac.upsample_factor(FS, 7080.0, 0.05)
+    U = signals.upsample_factor(FS, 7080.0, 0.05)
     ang = np.deg2rad(np.arange(10.0, 81.0, 10.0))
-    num, ex = ac.piston_directivity_far(rad, a, f, 10.0, ang, RHO, C0, FS, U)
+    num, ex = piston.piston_directivity_far(rad, a, f, 10.0, ang, RHO, C0, FS, U)
     ok = ex > 0.1
     assert ok.sum() == 8
     assert np.max(np.abs(20 * np.log10(num[ok] / ex[ok]))) < 0.5
@@ -170,7 +172,7 @@ def test_piston_far_field_directivity():
 @pytest.mark.slow
 def test_piston_checks_at_the_production_panel_size():
     """The stage's own verification (h = 8 mm, 363 Hz-6 kHz, a = 0.46 m): all within 0.5 dB."""
-    res = ac.verify_piston(RHO, C0, 7080.0, 6.0, 0.05)
+    res = piston.verify_piston(RHO, C0, 7080.0, 6.0, 0.05)
     for key in ("piston_transient_err_db", "piston_on_axis_err_db", "piston_directivity_err_db"):
         assert res[key] < 0.5, key
 
@@ -178,11 +180,11 @@ def test_piston_checks_at_the_production_panel_size():
 def test_piston_convergence_is_second_order():
     """Midpoint rule on rings: on-axis error ∝ h² (observed order 2 ± 0.3)."""
     a, f, fs = 0.2, 2000.0, FS
-    U = ac.upsample_factor(fs, f, 1e-4)
+    U = signals.upsample_factor(fs, f, 1e-4)
     errs = []
     for n_r in (4, 8, 16):
-        rad = ac.piston_radiator(a, n_r, 8)
-        num, ex = ac.piston_harmonic_on_axis(rad, a, f, np.array([0.3]), RHO, C0, fs, U)
+        rad = radiator.piston_radiator(a, n_r, 8)
+        num, ex = piston.piston_harmonic_on_axis(rad, a, f, np.array([0.3]), RHO, C0, fs, U)
         errs.append(abs(num[0] / ex[0] - 1))
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(np.abs(orders - 2) < 0.3), orders
@@ -194,7 +196,7 @@ def test_piston_convergence_is_second_order():
 @pytest.fixture(scope="module")
 def wheel():
     modes = synthetic_modes()
-    rad = ac.wheel_radiator(modes, C0, 3000.0, 4.0)
+    rad = radiator.wheel_radiator(modes, C0, 3000.0, 4.0)
     return modes, rad
 
 
@@ -211,7 +213,7 @@ def test_only_field_side_faces_radiate(wheel):
 
 def test_panel_size_rule(wheel):
     modes, rad = wheel
-    h = ac.panel_size_m(C0, 3000.0, 4.0)
+    h = radiator.panel_size_m(C0, 3000.0, 4.0)
     nth = np.diff(rad.ring_start)
     r_ring = np.hypot(rad.xyz[rad.ring_start[:-1], 0], rad.xyz[rad.ring_start[:-1], 2])
     assert np.all(2 * np.pi * r_ring / nth <= h)  # every panel arc <= h
@@ -227,17 +229,17 @@ def test_evaluators_agree_and_match_exact_delays(wheel):
     f = modes["f_hz"]
     amps = np.array([1.0, 0.0, 2.0, 3.0, 0.0])
     t, q = tone_signals(f, amps, t_end=0.08)
-    sig = ac.Signals.from_arrays(t, q)
-    U = ac.upsample_factor(FS, 3000.0, 0.05)
+    sig = signals.Signals.from_arrays(t, q)
+    U = signals.upsample_factor(FS, 3000.0, 0.05)
     pt = np.array([0.12, rad.y_front + 0.3, 0.35])
-    n0, n1 = ac.window_samples(sig, 0.03, 0.05)
-    ps = ac.pressure_series(rad, RHO, C0, sig, pt, n0, n1, U)
-    pa = ac.pressure_at(rad, RHO, C0, sig, pt[None], sig.t[n0:n1], U)[0]
+    n0, n1 = signals.window_samples(sig, 0.03, 0.05)
+    ps = rayleigh.pressure_series(rad, RHO, C0, sig, pt, n0, n1, U)
+    pa = rayleigh.pressure_at(rad, RHO, C0, sig, pt[None], sig.t[n0:n1], U)[0]
     assert np.max(np.abs(ps - pa)) < 1e-9 * np.max(np.abs(ps))
     # several points at once (common whole-sample delay): the same records
     pts = np.stack([pt, pt + [0.2, 0.5, -0.1]])
-    pm = ac.pressure_series_many(rad, RHO, C0, [sig, sig], pts, n0, n1, U)
-    p2 = ac.pressure_series(rad, RHO, C0, sig, pts[1], n0, n1, U)
+    pm = rayleigh.pressure_series_many(rad, RHO, C0, [sig, sig], pts, n0, n1, U)
+    p2 = rayleigh.pressure_series(rad, RHO, C0, sig, pts[1], n0, n1, U)
     assert np.max(np.abs(pm[1, 0] - ps)) < 1e-9 * np.max(np.abs(ps))
     assert np.max(np.abs(pm[0, 1] - p2)) < 1e-9 * np.max(np.abs(p2))
     # single-mode runs against the exact-delay reference
@@ -245,8 +247,8 @@ def test_evaluators_agree_and_match_exact_delays(wheel):
         a1 = np.zeros_like(amps)
         a1[i] = amps[i]
         t, q = tone_signals(f, a1, t_end=0.08)
-        sig = ac.Signals.from_arrays(t, q)
-        p = ac.pressure_series(rad, RHO, C0, sig, pt, n0, n1, U)
+        sig = signals.Signals.from_arrays(t, q)
+        p = rayleigh.pressure_series(rad, RHO, C0, sig, pt, n0, n1, U)
         ref = exact_tone_amplitude(rad, pt, f, a1)[i]
         assert abs(20 * np.log10(_fit(p, sig.t[n0:n1], f[i]) / ref)) < 0.05
 
@@ -258,7 +260,7 @@ def _ring(rad, rho_xy, x2, phis):
 def test_symmetry_m0_axisymmetric_and_m2_cos2theta(wheel):
     modes, rad = wheel
     f = modes["f_hz"]
-    U = ac.upsample_factor(FS, 3000.0, 0.05)
+    U = signals.upsample_factor(FS, 3000.0, 0.05)
     N = 24  # every ring's N_θ is a multiple of 24: rotations by 2π/24 map the panel set onto itself
     phis = 2 * np.pi * np.array([0, N // 8, N // 4, N // 3, N // 2]) / N
     pts = _ring(rad, 0.3, rad.y_front + 0.2, phis)
@@ -266,15 +268,15 @@ def test_symmetry_m0_axisymmetric_and_m2_cos2theta(wheel):
         a1 = np.zeros(f.size)
         a1[i] = 1.0
         t, q = tone_signals(f, a1, t_end=0.04)
-        sig = ac.Signals.from_arrays(t, q)
+        sig = signals.Signals.from_arrays(t, q)
         times = sig.t[1000:1040]
-        p = ac.pressure_at(rad, RHO, C0, sig, pts, times, U)
+        p = rayleigh.pressure_at(rad, RHO, C0, sig, pts, times, U)
         scale = np.max(np.abs(p[0]))
         assert scale > 0
         for k, ph in enumerate(phis):
             np.testing.assert_allclose(p[k], np.cos(m * ph) * p[0], atol=1e-9 * scale)
         # on the axle line an m >= 1 mode radiates nothing; m = 0 does
-        p_axis = ac.pressure_at(
+        p_axis = rayleigh.pressure_at(
             rad, RHO, C0, sig, np.array([[0.0, rad.y_front + 0.2, 0.0]]), times, U
         )
         assert (np.max(np.abs(p_axis)) < 1e-9 * scale) == (m > 0)
@@ -282,9 +284,9 @@ def test_symmetry_m0_axisymmetric_and_m2_cos2theta(wheel):
     a1 = np.zeros(f.size)
     a1[0] = 1.0
     t, q = tone_signals(f, a1, t_end=0.04)
-    sig = ac.Signals.from_arrays(t, q)
+    sig = signals.Signals.from_arrays(t, q)
     pts = _ring(rad, 0.3, rad.y_front + 0.2, np.array([0.0, 0.37 * 2 * np.pi / rad.n_theta]))
-    p = ac.pressure_at(rad, RHO, C0, sig, pts, sig.t[1000:1040], U)
+    p = rayleigh.pressure_at(rad, RHO, C0, sig, pts, sig.t[1000:1040], U)
     assert np.max(np.abs(p[1] - p[0])) < 1e-3 * np.max(np.abs(p[0]))
 
 
@@ -292,12 +294,12 @@ def test_mirror_symmetry_of_maps_matches_full_computation(wheel):
     modes, rad = wheel
     f = modes["f_hz"]
     t, q = tone_signals(f, np.ones(f.size), t_end=0.04, phases=np.arange(f.size))
-    sig = ac.Signals.from_arrays(t, q)
-    U = ac.upsample_factor(FS, 3000.0, 0.05)
+    sig = signals.Signals.from_arrays(t, q)
+    U = signals.upsample_factor(FS, 3000.0, 0.05)
     x1 = np.linspace(-0.2, 0.2, 5)
     x3 = np.linspace(0.0, 0.4, 3)
-    L = ac.level_map(rad, RHO, C0, PREF, sig, x1, x3, rad.y_front + 0.1, 0.02, 2e-4, U)
-    L_full = ac.level_map(
+    L = field.level_map(rad, RHO, C0, PREF, sig, x1, x3, rad.y_front + 0.1, 0.02, 2e-4, U)
+    L_full = field.level_map(
         rad, RHO, C0, PREF, sig, x1 + 1e-13 * np.arange(5), x3, rad.y_front + 0.1, 0.02, 2e-4, U
     )  # not symmetric: computed column by column
     np.testing.assert_allclose(L, L_full, atol=1e-6)
@@ -306,12 +308,12 @@ def test_mirror_symmetry_of_maps_matches_full_computation(wheel):
 def test_modal_superposition(wheel):
     modes, rad = wheel
     f = modes["f_hz"]
-    U = ac.upsample_factor(FS, 3000.0, 0.05)
+    U = signals.upsample_factor(FS, 3000.0, 0.05)
     t, qa = tone_signals(f, [1, 0, 2, 0, 0], t_end=0.03)
     _, qb = tone_signals(f, [0, 1, 0, 1, 1], t_end=0.03)
     pt = np.array([0.0, rad.y_front + 1.0, 0.46])
     ps = [
-        ac.pressure_series(rad, RHO, C0, ac.Signals.from_arrays(t, q), pt, 500, 900, U)
+        rayleigh.pressure_series(rad, RHO, C0, signals.Signals.from_arrays(t, q), pt, 500, 900, U)
         for q in (qa, qb, qa + qb)
     ]
     np.testing.assert_allclose(ps[2], ps[0] + ps[1], atol=1e-10 * np.max(np.abs(ps[2])))
@@ -323,37 +325,37 @@ def test_modal_superposition(wheel):
 def test_field_point_on_or_behind_surface_is_refused(wheel):
     modes, rad = wheel
     t, q = tone_signals(modes["f_hz"], np.ones(5), t_end=0.01)
-    sig = ac.Signals.from_arrays(t, q)
+    sig = signals.Signals.from_arrays(t, q)
     for x2 in (rad.y_front, rad.y_front - 0.05, 0.0):
         with pytest.raises(ParameterError, match="on or behind the radiating surface"):
-            ac.pressure_at(rad, RHO, C0, sig, np.array([[0.0, x2, 0.3]]), [0.005], 2)
+            rayleigh.pressure_at(rad, RHO, C0, sig, np.array([[0.0, x2, 0.3]]), [0.005], 2)
         with pytest.raises(ParameterError, match="on or behind"):
-            ac.pressure_series(rad, RHO, C0, sig, np.array([0.0, x2, 0.3]), 10, 20, 2)
+            rayleigh.pressure_series(rad, RHO, C0, sig, np.array([0.0, x2, 0.3]), 10, 20, 2)
 
 
 def test_sampling_rate_too_low_is_refused():
     with pytest.raises(ParameterError, match="sampling rate 12000 Hz too low for f_max = 7080 Hz"):
-        ac.upsample_factor(12000.0, 7080.0, 0.05)
+        signals.upsample_factor(12000.0, 7080.0, 0.05)
 
 
 def test_empty_time_window_is_refused(wheel):
     modes, rad = wheel
     t, q = tone_signals(modes["f_hz"], np.ones(5), t_end=0.01)
-    sig = ac.Signals.from_arrays(t, q)
+    sig = signals.Signals.from_arrays(t, q)
     with pytest.raises(ParameterError, match="empty time window"):
-        ac.window_samples(sig, 0.02, 0.03)  # after the record
+        signals.window_samples(sig, 0.02, 0.03)  # after the record
     with pytest.raises(ParameterError, match="empty time window"):
-        ac.window_samples(sig, 0.005005, 0.005015)  # between two samples
+        signals.window_samples(sig, 0.005005, 0.005015)  # between two samples
     with pytest.raises(ParameterError, match="empty time window"):
-        ac.pressure_at(rad, RHO, C0, sig, np.array([[0.0, 0.5, 0.3]]), [], 2)
+        rayleigh.pressure_at(rad, RHO, C0, sig, np.array([[0.0, 0.5, 0.3]]), [], 2)
 
 
 def test_interpolation_error_at_6khz_is_as_stated():
     """A 6 kHz tone delayed by arbitrary fractions of a sample through the production
     interpolation (f_s = 50 kHz): amplitude within the worst case |cos(πf/(U f_s))|, phase exact."""
-    U = ac.upsample_factor(FS, 7080.0, 0.05)
+    U = signals.upsample_factor(FS, 7080.0, 0.05)
     f = 6000.0
-    rad = ac.revolve(
+    rad = radiator.revolve(
         np.array([0.01]),
         np.array([0.0]),
         np.array([0.02]),
@@ -364,13 +366,13 @@ def test_interpolation_error_at_6khz_is_as_stated():
         1.0,
     )
     t = np.arange(0, 0.02, 1 / FS)
-    sig = ac.Signals(0.0, FS, np.sin(2 * np.pi * f * t)[:, None])
-    worst = ac.interp_worst_err_db(FS, U, f)
+    sig = signals.Signals(0.0, FS, np.sin(2 * np.pi * f * t)[:, None])
+    worst = signals.interp_worst_err_db(FS, U, f)
     assert -0.05 < worst < 0
     for z in np.linspace(0.2, 0.2 + C0 / FS, 7):  # delays sweep one original sample
         pt = np.array([0.0, z, 0.0])
         n0, n1 = 400, 700
-        p = ac.pressure_series(rad, RHO, C0, sig, pt, n0, n1, U)
+        p = rayleigh.pressure_series(rad, RHO, C0, sig, pt, n0, n1, U)
         ref = exact_tone_amplitude(rad, pt, [f], [1.0])[0]
         err = 20 * np.log10(_fit(p, t[n0:n1], f) / ref)
         assert worst - 0.01 <= err <= 0.01
@@ -380,7 +382,7 @@ def test_interpolation_error_at_6khz_is_as_stated():
 
 
 def _params(tmp_path, **over):
-    text = ac.PARAMS.read_text()
+    text = settings.PARAMS.read_text()
     rep = {
         "t_start_s = 0.6": "t_start_s = 0.02",
         "t_end_s = 0.8": "t_end_s = 0.1",
@@ -416,14 +418,19 @@ def test_stage_writes_outputs_and_band_levels_match_exact_tones(tmp_path):
     modes, mp, rp = _write_inputs(tmp_path)
     pp = _params(tmp_path)
     out = tmp_path / "acoustic" / "baseline"
-    summ = ac.main(mp, rp, out, pp, figures_dir=tmp_path / "fig", summary_path=None)
+    summ = run(mp, rp, out, pp, summary_path=None)
     for f in ("spectrum_1m.npz", "maps.npz", "summary.json"):
         assert (out / f).exists()
-    assert (tmp_path / "fig" / "fig14b_spl_third_octave.png").exists()
-    assert (tmp_path / "fig" / "fig15_spl_maps.png").exists()
+    # the figures are their own actions, drawn from the files the run wrote
+    fig14b, fig15 = tmp_path / "fig" / "fig14b_spl_third_octave.png", tmp_path / "fig" / "fig15.png"
+    assert pipeline_main(["acoustic", "fig14b", "--spectrum", str(out / "spectrum_1m.npz"),
+                          "--modes", str(mp), "--out", str(fig14b)]) == 0
+    assert pipeline_main(["acoustic", "fig15", "--maps", str(out / "maps.npz"),
+                          "--out", str(fig15)]) == 0
+    assert fig14b.stat().st_size > 10_000 and fig15.stat().st_size > 10_000
     # bands holding (2,0) at 380 Hz and (3,0) at 975 Hz: 400 and 1000 Hz
     assert summ["band_hz_2_0"] == 400 and summ["band_hz_3_0"] == 1000
-    rad = ac.wheel_radiator(modes, C0, 3000.0, 4.0)
+    rad = radiator.wheel_radiator(modes, C0, 3000.0, 4.0)
     pt = np.array([0.0, rad.y_front + 1.0, 0.46])
     amps = np.array([0.0, 0.0, 3.0, 2.0, 0.0])
     ref = exact_tone_amplitude(rad, pt, modes["f_hz"], amps)
@@ -446,10 +453,12 @@ def test_compare_gives_exact_reduction_for_scaled_response(tmp_path):
     modes, mp, rp = _write_inputs(tmp_path, amps)
     _, _, rp2 = _write_inputs(tmp_path, amps, scale=0.5, name="case")
     pp = _params(tmp_path)
-    res = ac.compare(mp, rp, rp2, tmp_path / "cmp.npz", tmp_path / "fig20.png", pp, "test")
+    res = compare(mp, rp, rp2, tmp_path / "cmp.npz", pp)
     d, _ = read_npz(tmp_path / "cmp.npz")
     np.testing.assert_allclose(d["reduction_db"], 20 * np.log10(2), atol=1e-6)
     assert res["reduction_max_db_far"] == pytest.approx(6.0206, abs=1e-3)
+    assert pipeline_main(["acoustic", "fig20", "--maps", str(tmp_path / "cmp.npz"),
+                          "--label", "test", "--out", str(tmp_path / "fig20.png")]) == 0
     assert (tmp_path / "fig20.png").exists()
 
 
@@ -468,7 +477,7 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, edit, message):
     modes, mp, rp = _write_inputs(tmp_path)
     pp = _params(tmp_path, **edit)
     out = tmp_path / "acoustic" / "baseline"
-    cmd = ["-m", "pipeline.acoustic.stage", "run", "--modes", str(mp), "--response", str(rp)]
+    cmd = ["-m", "pipeline", "acoustic", "run", "--modes", str(mp), "--response", str(rp)]
     cmd += ["--out", str(out), "--params", str(pp)]
     r = subprocess.run([sys.executable, *cmd], capture_output=True, text=True)
     assert r.returncode == 2
@@ -479,7 +488,7 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, edit, message):
 def test_summary_json_is_flat(tmp_path):
     modes, mp, rp = _write_inputs(tmp_path)
     pp = _params(tmp_path)
-    ac.main(mp, rp, tmp_path / "acoustic" / "baseline", pp)
+    run(mp, rp, tmp_path / "acoustic" / "baseline", pp)
     s = json.loads((tmp_path / "acoustic" / "baseline" / "summary.json").read_text())
     assert all(not isinstance(v, (list, dict)) for k, v in s.items() if k != "_provenance")
     assert bands.band_index(363.0) == bands.band_index(400.0)

@@ -1,4 +1,4 @@
-"""Scenario comparison and report (pipeline.report.stage) on a synthetic results tree."""
+"""Scenario comparison, its figures and the report (pipeline.report) on a synthetic results tree."""
 
 import re
 import shutil
@@ -8,7 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.report import stage as report
+from pipeline.__main__ import main as pipeline_main
+from pipeline.core.signal import amplitude_spectrum
+from pipeline.report.compare import compare
+from pipeline.report.report import write_report
+from pipeline.report.scenario_data import LABELS, band_of
+from pipeline.report.values import load_paper_values, lookup
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, read_json, write_json, write_npz
 
@@ -32,6 +37,10 @@ def _spectrum(path, L20, L30):
     write_npz(path, {"band_fc_hz": fc, "L_db": L}, provenance())
 
 
+FIGURES = (("fig16", "fig16_rl_single_mode_spl_velocity"), ("fig17", "fig17_rl_single_mode_spectrum"),
+           ("fig18", "fig18_r_and_multimode_spl_velocity"),
+           ("fig19", "fig19_r_and_multimode_spectrum"), ("fig21", "fig21_coupled_vs_added_damping"))
+
 CASES = {"baseline": (1.0, 2.0, 108.0, 113.0), "case1_rl_2_0": (0.1, 2.0, 90.0, 113.0),
          "case2_rl_3_0": (1.0, 0.2, 108.0, 80.0), "case3_r_2_0": (0.8, 0.1, 104.0, 88.0),
          "case4_rl_multi": (0.3, 0.01, 99.0, 67.0)}
@@ -44,9 +53,14 @@ def _case_tree(root, results, cases):
         if s != "baseline":
             _response(root / "squeal_coupled" / s / "response.npz", a2 * 0.5, a3 * 0.5)
             _spectrum(root / "acoustic_coupled" / s / "spectrum_1m.npz", L2 - 3, L3 - 3)
-    report.compare(root, list(report.LABELS), root / "scenarios" / "summary.json",
-                   results / "figures", modal_summary=results / "modal" / "summary.json",
-                   coupled_results=results, fig_suffix="" if root != results else "_as_printed")
+    compare(root, list(LABELS), root / "scenarios" / "summary.json",
+            modal_summary=results / "modal" / "summary.json", coupled_results=results)
+    suffix = "" if root != results else "_as_printed"
+    common = ["--results", str(root), "--modal-summary", str(results / "modal" / "summary.json")]
+    for action, name in FIGURES:
+        extra = ["--scenarios", *LABELS] if action == "fig21" else []
+        out = results / "figures" / f"{name}{suffix}.png"
+        assert pipeline_main(["report", action, *common, *extra, "--out", str(out)]) == 0
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +75,7 @@ def tree(tmp_path_factory):
 
 def test_amplitude_spectrum_recovers_a_sinusoid():
     t = np.arange(0, 0.2, 1 / FS)
-    f, A = report.amplitude_spectrum(t, 0.7 * np.sin(2 * np.pi * 400.0 * t))   # 400 Hz on a bin
+    f, A = amplitude_spectrum(0.7 * np.sin(2 * np.pi * 400.0 * t), FS)   # 400 Hz on a bin
     k = np.argmax(A)
     assert f[k] == pytest.approx(400.0)
     assert A[k] == pytest.approx(0.7, rel=1e-3)    # Hann coherent gain corrected
@@ -69,11 +83,11 @@ def test_amplitude_spectrum_recovers_a_sinusoid():
 
 def test_band_of_uses_the_iec_edges():
     fc = np.array([315.0, 400.0, 500.0, 1000.0])
-    assert fc[report.band_of(363.0, fc)] == 400.0    # 400 Hz band: 354.8-446.7 Hz
-    assert fc[report.band_of(350.0, fc)] == 315.0
-    assert fc[report.band_of(972.0, fc)] == 1000.0
+    assert fc[band_of(363.0, fc)] == 400.0    # 400 Hz band: 354.8-446.7 Hz
+    assert fc[band_of(350.0, fc)] == 315.0
+    assert fc[band_of(972.0, fc)] == 1000.0
     with pytest.raises(ResultError, match="no third-octave band"):
-        report.band_of(2000.0, fc)
+        band_of(2000.0, fc)
 
 
 def test_compare_gives_reductions_figures_and_summary(tree):
@@ -98,7 +112,7 @@ def test_compare_gives_reductions_figures_and_summary(tree):
 
 def test_compare_needs_the_baseline(tmp_path):
     with pytest.raises(ResultError, match="baseline/response.npz"):
-        report.compare(tmp_path, ["baseline"], tmp_path / "s.json", tmp_path / "f")
+        compare(tmp_path, ["baseline"], tmp_path / "s.json")
 
 
 def test_report_table_puts_the_paper_beside_ours(tree, tmp_path):
@@ -134,7 +148,7 @@ rtol = 0.1
 why_tol = "t"
 note = "n"
 ''')
-    out = report.write_report(tree, pv, tree / "report.md")
+    out = write_report(tree, pv, tree / "report.md")
     text = out.read_text()
     main_table = text.split("## The operating cases")[0]
     rows = [ln for ln in main_table.splitlines()
@@ -155,16 +169,16 @@ note = "n"
 
 
 def test_paper_values_file_is_complete_and_only_read_by_the_report():
-    rows = report.load_paper_values(ROOT / "params" / "paper_values.toml")
+    rows = load_paper_values(ROOT / "params" / "paper_values.toml")
     assert len(rows) >= 20
     names = {r["name"] for r in rows}
     assert any("Table" in r["where"] for r in rows) and len(names) == len(rows)
     # Table 7 and 8 fully present
     assert sum(r["where"] == "Table 8" for r in rows) == 8
     assert sum(r["where"] == "Table 7" for r in rows) == 5
-    # references only: no stage module reads the file
-    for py in (ROOT / "pipeline").glob("*.py"):
-        if py.name != "report.py":
+    # references only: no module outside the report stage reads the file
+    for py in (ROOT / "pipeline").rglob("*.py"):
+        if "report" not in py.relative_to(ROOT / "pipeline").parts:
             assert "paper_values" not in py.read_text(), py.name
 
 
@@ -172,16 +186,16 @@ def test_paper_values_entries_are_checked(tmp_path):
     p = tmp_path / "pv.toml"
     p.write_text('[[value]]\nname = "x"\npaper = 1.0\n')
     with pytest.raises(ParameterError, match="missing 'ours'"):
-        report.load_paper_values(p)
+        load_paper_values(p)
 
 
 def test_band_token_lookup(tmp_path):
     write_json(tmp_path / "acoustic" / "summary.json",
                {"band_hz_3_0": 1000.0, "spl_db_1m_band_1000": 111.0,
                 "band_hz_2_0": 31.5, "spl_db_1m_band_31p5": 50.0}, provenance())
-    assert report.lookup(tmp_path, "acoustic/summary.json:spl_db_1m_band_{band:3_0}") == 111.0
-    assert report.lookup(tmp_path, "acoustic/summary.json:spl_db_1m_band_{band:2_0}") == 50.0
-    assert report.lookup(tmp_path, "acoustic/summary.json:nothing") is None
+    assert lookup(tmp_path, "acoustic/summary.json:spl_db_1m_band_{band:3_0}") == 111.0
+    assert lookup(tmp_path, "acoustic/summary.json:spl_db_1m_band_{band:2_0}") == 50.0
+    assert lookup(tmp_path, "acoustic/summary.json:nothing") is None
 
 
 def test_case_section_puts_both_cases_beside_the_paper_and_checks_the_map(tmp_path):
@@ -223,7 +237,7 @@ def _chromium():
 
 def test_report_html_is_self_contained_and_every_figure_loads(tree, tmp_path):
     """The HTML report in headless Chromium: every figure decodes, every table has rows."""
-    out = report.write_report(tree, ROOT / "params" / "paper_values.toml", tree / "report.md")
+    out = write_report(tree, ROOT / "params" / "paper_values.toml", tree / "report.md")
     page = out.with_suffix(".html")
     text = page.read_text()
     assert "<img" in text and 'src="data:image/png;base64,' in text

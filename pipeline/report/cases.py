@@ -2,7 +2,7 @@
 
 Reads only generated summaries (``results/regimes/summary.json``, each case's
 ``squeal/``, ``acoustic/`` and ``scenarios/summary.json``) and the paper's values
-(handed over by pipeline.report.stage); writes Markdown lines. The
+(handed over by the report, pipeline.report.values); writes Markdown lines. The
 "why" cells are built from the same numbers: which root grows fastest and who
 leads it (the regime map), whether the limit cycle is that root, whether a
 shunted mode is made stable.
@@ -14,13 +14,16 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from pipeline.core.paths import PARAMS
 from pipeline.core.io import read_json
+from pipeline.core.paths import PARAMS
+from pipeline.report.values import lookup, paper_row
 
 CASES = (("paper_case", "paper case"), ("as_printed", "as printed"))
 #: a transient's spectral peak "is" the map's fastest root within this relative frequency
 AGREE_REL = 0.03
 PAPER_CASE_FILE = PARAMS / "paper_case.toml"
+#: our key of Table 1's friction slope (its paper value is in params/paper_values.toml)
+TABLE1_SLOPE = "params/curving.toml:curving.friction_slope_table1"
 
 
 def case_root(results: Path, case: str) -> Path:
@@ -83,22 +86,32 @@ def lead_sentence(sq: dict, reg: dict, case: str) -> str:
     return out + f"; rail/wheel lateral velocity RMS {_num(ratio, '{:.2f}')}"
 
 
+def _table1_value(paper_rows: list[dict[str, Any]]) -> str:
+    """Table 1's friction slope, signed ("+11.7"), from the paper's values ("—" if absent)."""
+    row = paper_row(paper_rows, TABLE1_SLOPE)
+    return "—" if row is None else format(row["paper"], "+g")
+
+
+def _table1_slope(paper_rows: list[dict[str, Any]], reg: dict) -> str:
+    """The paper's cell of the slope row: Table 1's value and what eq 7-9 give as printed."""
+    printed = reg.get("as_printed_slope")
+    eq = (f"; eq 7-9 give {printed:.1f}".replace(" -", " −")  # the typographic minus
+          if isinstance(printed, (int, float)) else "")
+    return f"{_table1_value(paper_rows)} (Table 1{eq})"
+
+
 def case_rows(results: Path, paper_rows: list[dict[str, Any]]) -> list[str]:
     """Return the table paper | paper case | as printed, with the reason where they differ."""
     reg = _read(results / "regimes" / "summary.json")
     data = {c: _case_data(results, c) for c, _ in CASES}
-    from pipeline.report.stage import lookup
-
-    def paper_of(ref: str):
-        return next((r for r in paper_rows if r["ours"] == ref), None)
-
     lines = ["| quantity | paper | paper case | as printed | why they differ |",
              "|---|---|---|---|---|"]
     lines.append(
-        f"| friction slope dμ2/dγ at γ2 | +11.7 (Table 1; eq 7-9 give −8.3) | "
+        f"| friction slope dμ2/dγ at γ2 | {_table1_slope(paper_rows, reg)} | "
         f"{_num(reg.get('paper_case_slope'), '{:.2f}')} | "
         f"{_num(reg.get('as_printed_slope'), '{:.2f}')} | the paper case's slope is a declared "
-        f"calibration (above); Table 1's +11.7 is what eq 7-9 give with Kalker's coefficient "
+        f"calibration (above); Table 1's {_table1_value(paper_rows)} is what eq 7-9 give with "
+        f"Kalker's coefficient "
         f"× {_num(reg.get('table1_creep_reduction_factor'), '{:.2f}')}, and a rising slope "
         "does not squeal |")
     lines.append(
@@ -129,7 +142,7 @@ def case_rows(results: Path, paper_rows: list[dict[str, Any]]) -> list[str]:
             "scenarios/summary.json:spl_reduction_near_max_db",
             "scenarios/summary.json:spl_reduction_far_max_db"]
     for ref in refs:
-        pr = paper_of(ref)
+        pr = paper_row(paper_rows, ref)
         if pr is None:
             continue
         vals = {c: lookup(case_root(results, c), ref) for c, _ in CASES}
