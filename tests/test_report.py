@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from pipeline.__main__ import main as pipeline_main
+from pipeline.core.errors import ParameterError, ResultError
+from pipeline.core.io import provenance, read_json, write_json, write_npz
 from pipeline.core.signal import amplitude_spectrum
 from pipeline.report.compare import compare
 from pipeline.report.report import write_report
 from pipeline.report.scenario_data import LABELS, band_of
 from pipeline.report.values import load_paper_values, lookup
-from pipeline.core.errors import ParameterError, ResultError
-from pipeline.core.io import provenance, read_json, write_json, write_npz
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 25600.0
@@ -37,9 +37,11 @@ def _spectrum(path, L20, L30):
     write_npz(path, {"band_fc_hz": fc, "L_db": L}, provenance())
 
 
-FIGURES = (("fig16", "fig16_rl_single_mode_spl_velocity"), ("fig17", "fig17_rl_single_mode_spectrum"),
+FIGURES = (("fig16", "fig16_rl_single_mode_spl_velocity"),
+           ("fig17", "fig17_rl_single_mode_spectrum"),
            ("fig18", "fig18_r_and_multimode_spl_velocity"),
-           ("fig19", "fig19_r_and_multimode_spectrum"), ("fig21", "fig21_coupled_vs_added_damping"))
+           ("fig19", "fig19_r_and_multimode_spectrum"),
+           ("fig21", "fig21_coupled_vs_added_damping"))
 
 CASES = {"baseline": (1.0, 2.0, 108.0, 113.0), "case1_rl_2_0": (0.1, 2.0, 90.0, 113.0),
          "case2_rl_3_0": (1.0, 0.2, 108.0, 80.0), "case3_r_2_0": (0.8, 0.1, 104.0, 88.0),

@@ -15,7 +15,7 @@ $(1)/scenarios/summary.json: $(SCENARIOS:%=$(1)/squeal/%/response.npz) \
 	  --fig20 $(1)/acoustic/compare_$(FIG20_CASE).npz --out $$@
 
 # Figs 16-19: SPL at 1 m and wheel velocity (16, 18), velocity spectra (17, 19); each
-# draws its paper group of scenarios (pipeline/report/fig16.py, fig18.py)
+# draws its paper group of scenarios (pipeline/report/scenario_data.py)
 $(FIG)/fig16_rl_single_mode_spl_velocity$(3).png: $(REPORT_SCEN_IN:%=$(1)/%) $(R)/modal/summary.json \
     $(SRC.report.fig16) | $(ENV)
 	$(PIPE) report fig16 --results $(1) --modal-summary $(R)/modal/summary.json --out $$@

@@ -136,7 +136,7 @@ def one_sided_power(
 
 
 def _checked_record(p_pa: np.ndarray, weighting: str | None) -> np.ndarray:
-    """The pressure record as a float array; refuses an empty or non-finite one."""
+    """Return the pressure record as a float array; refuse an empty or non-finite one."""
     p = np.asarray(p_pa, dtype=float)
     if p.ndim != 1 or p.size < 2:
         raise ParameterError(

@@ -48,6 +48,7 @@ import numpy as np
 
 from pipeline.core.errors import ParameterError, ResultError
 
+
 @dataclass(frozen=True)
 class Radiator:
     """A revolved panel set radiating by the Rayleigh integral (eq 11).

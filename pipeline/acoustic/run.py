@@ -53,7 +53,7 @@ def band_key(fc: float) -> str:
 
 
 def _maps(rad, air_, sig, p: dict, U: int, r_rim: float) -> dict:
-    """The Fig 15 maps and their axes (the arrays of maps.npz)."""
+    """Return the Fig 15 maps and their axes (the arrays of maps.npz)."""
     x1, x3 = map_axes(p, p["maps.n_grid"])
     dists = (p["maps.near_distance_m"], p["maps.far_distance_m"])
     with Progress("acoustic maps (2 planes x 2 times)"):
@@ -79,7 +79,7 @@ def _energy_above(sig, f_max: float) -> float:
 
 
 def _mode_bands(modes: dict, spec: dict) -> dict:
-    """The band of (2,0) and (3,0) and the level at 1 m in it."""
+    """Return the band of (2,0) and (3,0) and the level at 1 m in it."""
     out = {}
     for m_ in (2, 3):
         f = mode_frequency(modes, m_, 0)
@@ -96,7 +96,7 @@ def _mode_bands(modes: dict, spec: dict) -> dict:
 
 def summary(spec: dict, maps: dict, rad, sig, p: dict, U: int, c0: float, modes: dict,
             walls: tuple[float, float]) -> dict:
-    """The flat summary of one run (summary.json)."""
+    """Return the flat summary of one run (summary.json)."""
     f_max = p["discretisation.f_max_hz"]
     k = int(np.nanargmax(np.where(np.isfinite(spec["L_db"]), spec["L_db"], -np.inf)))
     summ = {

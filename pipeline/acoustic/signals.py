@@ -91,7 +91,9 @@ def _interp_fir(U: int) -> np.ndarray:
     return firwin(2 * _HALF * U + 1, 1.0 / U, window=("kaiser", _BETA))
 
 
-def upsample_segment(sig: Signals, n_start: int, n_stop: int, U: int, cols=None) -> tuple[np.ndarray, int]:
+def upsample_segment(
+    sig: Signals, n_start: int, n_stop: int, U: int, cols=None
+) -> tuple[np.ndarray, int]:
     """Upsample q̈ on original samples [n_start, n_stop) (zeros outside the record: at rest).
 
     Returns the fine signal (U (n_stop − n_start), n) whose fine index 0 is

@@ -93,7 +93,7 @@ def _table1_value(paper_rows: list[dict[str, Any]]) -> str:
 
 
 def _table1_slope(paper_rows: list[dict[str, Any]], reg: dict) -> str:
-    """The paper's cell of the slope row: Table 1's value and what eq 7-9 give as printed."""
+    """Return the paper's cell of the slope row: Table 1's value, eq 7-9 as printed."""
     printed = reg.get("as_printed_slope")
     eq = (f"; eq 7-9 give {printed:.1f}".replace(" -", " −")  # the typographic minus
           if isinstance(printed, (int, float)) else "")

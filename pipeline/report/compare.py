@@ -47,7 +47,7 @@ def _velocities(data: dict, length_s: float) -> dict[str, float]:
 
 
 def summary(data: dict, f_modes: dict[str, float], length_s: float) -> dict[str, Any]:
-    """The comparison's numbers from the collected inputs."""
+    """Return the comparison's numbers from the collected inputs."""
     summ: dict[str, Any] = {"analysis_window_s": length_s}
     summ.update(_velocities(data, length_s))
     bands = data["bands"]

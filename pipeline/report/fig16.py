@@ -10,12 +10,11 @@ from __future__ import annotations
 import argparse
 
 from pipeline.report import scenario_figure, spl_velocity
-
-SCENARIOS = ("baseline", "case1_rl_2_0", "case2_rl_3_0")  # the paper's Fig 16 and 17
+from pipeline.report.scenario_data import FIG16_17
 
 add_arguments = scenario_figure.add_arguments
 
 
 def main(args: argparse.Namespace) -> None:
     """Draw Fig 16."""
-    spl_velocity.draw(args, "16", SCENARIOS, "RL shunts tuned to one mode")
+    spl_velocity.draw(args, "16", FIG16_17, "RL shunts tuned to one mode")

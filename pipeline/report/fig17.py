@@ -10,11 +10,11 @@ from __future__ import annotations
 import argparse
 
 from pipeline.report import scenario_figure, velocity_spectrum
-from pipeline.report.fig16 import SCENARIOS
+from pipeline.report.scenario_data import FIG16_17
 
 add_arguments = scenario_figure.add_arguments
 
 
 def main(args: argparse.Namespace) -> None:
     """Draw Fig 17."""
-    velocity_spectrum.draw(args, "17", SCENARIOS, "RL shunts tuned to one mode")
+    velocity_spectrum.draw(args, "17", FIG16_17, "RL shunts tuned to one mode")

@@ -11,12 +11,11 @@ from __future__ import annotations
 import argparse
 
 from pipeline.report import scenario_figure, spl_velocity
-
-SCENARIOS = ("baseline", "case3_r_2_0", "case4_rl_multi")  # the paper's Fig 18 and 19
+from pipeline.report.scenario_data import FIG18_19
 
 add_arguments = scenario_figure.add_arguments
 
 
 def main(args: argparse.Namespace) -> None:
     """Draw Fig 18."""
-    spl_velocity.draw(args, "18", SCENARIOS, "R and multimode RL shunts")
+    spl_velocity.draw(args, "18", FIG18_19, "R and multimode RL shunts")

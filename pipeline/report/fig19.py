@@ -10,11 +10,11 @@ from __future__ import annotations
 import argparse
 
 from pipeline.report import scenario_figure, velocity_spectrum
-from pipeline.report.fig18 import SCENARIOS
+from pipeline.report.scenario_data import FIG18_19
 
 add_arguments = scenario_figure.add_arguments
 
 
 def main(args: argparse.Namespace) -> None:
     """Draw Fig 19."""
-    velocity_spectrum.draw(args, "19", SCENARIOS, "R and multimode RL shunts")
+    velocity_spectrum.draw(args, "19", FIG18_19, "R and multimode RL shunts")

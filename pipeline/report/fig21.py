@@ -17,7 +17,6 @@ import numpy as np
 from pipeline.core import figures
 from pipeline.report import scenario_figure
 from pipeline.report.scenario_data import LABELS, WINDOW_S, velocity_spectrum
-from pipeline.report.velocity_spectrum import F_MAX_HZ
 
 #: the three variants drawn in each column: label, colour
 VARIANTS = (("no shunt", "0.6"), ("added damping (paper)", "C0"), ("coupled circuits", "C3"))
@@ -38,7 +37,7 @@ def _column(a, b, s: str, data: dict, f_modes: dict, length_s: float) -> None:
     for ax in (a, b):
         scenario_figure.mark_modes(ax, f_modes)
         ax.grid(True, which="both", alpha=0.3)
-    a.set(xlim=(0, F_MAX_HZ), title=LABELS.get(s, s), xlabel="frequency (Hz)")
+    a.set(xlim=(0, scenario_figure.F_MAX_HZ), title=LABELS.get(s, s), xlabel="frequency (Hz)")
     b.set(xlabel="band centre (Hz)")
 
 

@@ -43,7 +43,7 @@ def compare_rows(rows: list[dict[str, Any]], results: Path) -> list[dict[str, An
 
 
 def fmt(v: float | None) -> str:
-    """A number in a table cell (4 significant digits, "—" if missing)."""
+    """Format a number for a table cell (4 significant digits, "—" if missing)."""
     if v is None:
         return "—"
     return f"{v:.4g}"
@@ -59,7 +59,7 @@ def _row(r: dict[str, Any]) -> str:
 
 
 def table_lines(rows: list[dict[str, Any]]) -> list[str]:
-    """The section "The paper's numbers beside ours" (Markdown lines)."""
+    """Return the section "The paper's numbers beside ours" (Markdown lines)."""
     lines = ["## The paper's numbers beside ours", "",
              "Paper values are references from `params/paper_values.toml`; ours are read from the "
              "stage summaries (or parameter files) named in the last column: for squeal, sound "

@@ -38,6 +38,11 @@ LABELS = {
     "case3_r_2_0": "R, all at (2,0)", "case4_rl_multi": "RL, 8 at (2,0) + 7 at (3,0)",
 }
 
+#: the scenarios of the paper's figure pairs (§4.2): Figs 16 and 17 the RL shunts tuned
+#: to one mode, Figs 18 and 19 the R shunt and the multimode RL shunts
+FIG16_17 = ("baseline", "case1_rl_2_0", "case2_rl_3_0")
+FIG18_19 = ("baseline", "case3_r_2_0", "case4_rl_multi")
+
 #: (store, sub-folder, file, loader) of each per-scenario input; "coupled" lies under the
 #: root of the coupled models, the rest under the operating case's root
 SOURCES = (

@@ -13,6 +13,8 @@ from pathlib import Path
 
 from pipeline.report.scenario_data import collect, mode_frequencies
 
+F_MAX_HZ = 3000.0  # frequency axis of the velocity spectra
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options shared by the scenario figures."""
@@ -22,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def inputs(args: argparse.Namespace, scenarios, stores) -> tuple[dict, dict[str, float]]:
-    """The collected inputs of ``scenarios`` (only ``stores``) and the mode frequencies."""
+    """Return the inputs of ``scenarios`` (only ``stores``) and the mode frequencies."""
     data, _ = collect(Path(args.results), scenarios, stores=stores)
     return data, mode_frequencies(args.modal_summary)
 

@@ -84,7 +84,8 @@ def scenario_section(results: Path, rows: list[dict[str, Any]] = ()) -> list[str
     out += [_row(d, s_, ref_of) for s_ in LABELS if s_ != "baseline"]
     out += ["", f"Baseline wheel lateral velocity RMS: {_g(d, 'v_lat_rms_m_per_s_baseline')} m/s "
             f"over the last {_g(d, 'analysis_window_s')} s.", ""]
-    out += [f"Where the added-damping shortcut and the coupled circuits differ (> {DL_DIFF_DB:g} dB "
-            f"in a mode's band, or > {100 * ZETA_DIFF_REL:g} % in its least damping):", ""]
+    out += ["Where the added-damping shortcut and the coupled circuits differ "
+            f"(> {DL_DIFF_DB:g} dB in a mode's band, or > {100 * ZETA_DIFF_REL:g} % in its "
+            "least damping):", ""]
     out += (_notes(d) or ["- nowhere in this run."]) + [""]
     return out

@@ -41,7 +41,7 @@ def load_paper_values(path: str | Path) -> list[dict[str, Any]]:
 
 
 def paper_row(rows: list[dict[str, Any]], ref: str) -> dict[str, Any] | None:
-    """The paper value whose ``ours`` is ``ref`` (None if the file has none)."""
+    """Return the paper value whose ``ours`` is ``ref`` (None if the file has none)."""
     return next((r for r in rows if r["ours"] == ref), None)
 
 

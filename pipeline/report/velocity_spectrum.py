@@ -17,8 +17,6 @@ from pipeline.core import figures
 from pipeline.report import scenario_figure
 from pipeline.report.scenario_data import LABELS, WINDOW_S, velocity_spectrum
 
-F_MAX_HZ = 3000.0  # frequency axis shown
-
 
 def figure(path: str | Path, number: str, names, responses: dict, f_modes: dict[str, float],
            what: str, length_s: float = WINDOW_S) -> Path:
@@ -31,7 +29,7 @@ def figure(path: str | Path, number: str, names, responses: dict, f_modes: dict[
             res_hz = f[1]
             ax.semilogy(f, np.maximum(A, 1e-12), lw=0.7, label=LABELS.get(s, s))
     scenario_figure.mark_modes(ax, f_modes)
-    ax.set(xlim=(0, F_MAX_HZ), xlabel="frequency (Hz)",
+    ax.set(xlim=(0, scenario_figure.F_MAX_HZ), xlabel="frequency (Hz)",
            ylabel="amplitude of wheel lateral velocity (m/s)")
     ax.grid(True, which="both", alpha=0.3)
     if ax.lines:
