@@ -1,6 +1,6 @@
-# Squeal regimes (pipeline/squeal/regimes.py): the linearised squeal system over the
-# friction slope at Table 1's state x the lateral rail model (head roll, bending
-# only, rigid) x the shunt state (none; each scenario by the paper's added damping
+# Squeal regimes (`squeal regimes`, pipeline/squeal/regimes.py): the linearised squeal
+# system over the friction slope at Table 1's state x the lateral rail model (head roll,
+# bending only, rigid) x the shunt state (none; each scenario by the paper's added damping
 # and with its circuits as states). Which root grows fastest, who leads it (wheel or
 # rail), where squeal stops; the as-printed and the paper case marked. Fig 24.
 #
@@ -10,16 +10,14 @@ REGIMES_SCEN := case1_rl_2_0 case2_rl_3_0 case3_r_2_0 case4_rl_multi
 REGIMES_IN   := $(R)/modal/modes.npz $(R)/track/statespace.npz params/curving.toml \
                 params/paper_case.toml $(REGIMES_SCEN:%=$(R)/scenarios/%.json) \
                 $(REGIMES_SCEN:%=$(R)/coupled/%/wheel_ss.npz)
-REGIMES_DEPS := pipeline/squeal/regimes.py pipeline/squeal/stage.py pipeline/squeal/contact.py \
-                pipeline/squeal/operating_point.py $(COMMON)
 REGIMES_ARGS := --modes $(R)/modal/modes.npz --track $(R)/track/statespace.npz \
                 --params params/curving.toml --operating-point params/paper_case.toml \
                 --results $(R) --scenarios $(REGIMES_SCEN)
 
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(R)/regimes/map.json $(R)/regimes/summary.json
-$(R)/regimes/map.json $(R)/regimes/summary.json &: $(REGIMES_IN) $(REGIMES_DEPS) | $(ENV)
-	nice $(PY) -m pipeline.squeal.regimes $(REGIMES_ARGS) -o $(R)/regimes
+$(R)/regimes/map.json $(R)/regimes/summary.json &: $(REGIMES_IN) $(SRC.squeal.regimes) | $(ENV)
+	nice $(PIPE) squeal regimes $(REGIMES_ARGS) --out $(R)/regimes
 
 $(FIG)/fig24_squeal_regimes.png: $(R)/regimes/map.json $(SRC.squeal.fig24) | $(ENV)
 	$(PIPE) squeal fig24 --map $< --out $@
@@ -28,8 +26,8 @@ regimes: $(R)/regimes/summary.json $(FIG)/fig24_squeal_regimes.png ## squeal reg
 .PHONY: regimes
 
 # make bench: the whole map, timed
-$(R)/bench/regimes.json: $(REGIMES_IN) $(REGIMES_DEPS) | $(ENV) ## regimes: wall time of the whole map
-	nice $(PY) -m pipeline.squeal.regimes $(REGIMES_ARGS) -o $(R)/bench/regimes_run --bench $@
+$(R)/bench/regimes.json: $(REGIMES_IN) $(SRC.squeal.regimes) | $(ENV) ## regimes: wall time of the whole map
+	nice $(PIPE) squeal regimes $(REGIMES_ARGS) --out $(R)/bench/regimes_run --bench $@
 
 ALL_TARGETS   += $(R)/regimes/summary.json $(FIG)/fig24_squeal_regimes.png
 BENCH_TARGETS += $(R)/bench/regimes.json

@@ -37,7 +37,8 @@ Quasi-identical bodies: 1/G = ½ (1/G_w + 1/G_r), ν/G = ½ (ν_w/G_w + ν_r/G_r
 (Kalker 1990, §1.5).
 
 **Friction** (paper eq 7-9, from its ref. [13]; μ_stat of Table 1 supersedes
-eq 8's shear-strength formula, DESIGN.md §4). Sliding velocity v = γ V (m/s):
+eq 8's shear-strength formula: the paper prints both, and Table 1's value is the
+one it uses). Sliding velocity v = γ V (m/s):
 
     μ0(γ) = μ_stat [1 − ½ exp(−c1/|γV|) − ½ exp(−c2/|γV|)],  c1 = 0.138, c2 = 6.9 m/s
     Γ = K γ / μ0,  K = G C22 a b / N                                   (eq 9)

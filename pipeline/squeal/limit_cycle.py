@@ -4,12 +4,12 @@ Physics card
 ------------
 One mass-normalised wheel mode q (kg^½ m) of angular frequency ω (rad/s) and
 damping ratio ζ, with lateral contact amplitude φ2 (kg^-½) and vertical amplitude
-φ3 = 0 (so F3 = N), on a rigid rail (:meth:`pipeline.squeal.stage.Track.rigid`), under
+φ3 = 0 (so F3 = N), on a rigid rail (:meth:`pipeline.squeal.model.Track.rigid`), under
 the friction law of eq 7-9 (:func:`pipeline.squeal.contact.mu2_scalar`). With the relative
 lateral velocity v = φ2 q̇ (m/s) and the dynamic lateral force (N)
 
     u2(v) = N [μ2(γ0 + v/V) − μ2(γ0)],
-    q̈ + 2ζω q̇ + ω² q = −φ2 u2(φ2 q̇)                    (pipeline.squeal.stage, eq 2)
+    q̈ + 2ζω q̇ + ω² q = −φ2 u2(φ2 q̇)                    (pipeline.squeal.model, eq 2)
 
 **Energy balance over one cycle.** With E = ½ q̇² + ½ ω² q² (J),
 dE/dt = −2ζω q̇² − v u2. Take the one-harmonic motion v = V_a sin θ, θ = ωt,
@@ -34,18 +34,14 @@ Linear limit: c_eq(0) = N μ2'(γ0)/V, the mode is unstable iff
 s² + (2ζω + φ2² c_eq(0)) s + ω² = 0). The modal amplitude is A = V_a/(φ2 ω)
 (kg^½ m), the contact displacement amplitude φ2 A = V_a/ω (m).
 
-**Validity** (measured in tests/test_limit_cycle.py, f = 363 Hz, ζ = 1e-3, Table 1).
-The balance neglects the velocity harmonics v_n that the force harmonics drive
-off resonance; they are in quadrature with u2_n, so the error is second order,
-O(ε²) with ε = φ2² |c_eq(0)|/(2ω) = (σ + ζω)/ω (the friction's negative damping
-ratio). Error of V_a against pipeline.squeal.stage.simulate: ε = 0.016 (φ2 = 0.05):
-+2.0e-4; 0.066 (φ2 = 0.1026, about the (2,0) mode of results/modal/modes.npz):
-+4.5e-3; 0.12 (φ2 = 0.14): +1.7e-2; 0.25 (φ2 = 0.2): +8 %; 0.56 (φ2 = 0.3): +52 %,
-with the cycle at 0.6 f. So ≈ ε² up to ε ≈ 0.25. At Table 1's state
-(γ0 V ≈ 72 mm/s) c_eq rises from c_eq(0) ≈ −28.5 kN s/m through 0 at
-V_a ≈ 34 mm/s ≈ 0.47 γ0 V: the steep creep branch of eq 7 (|Γ| < 3, slope up to K)
-is met on the negative swing long before γ changes sign, so every root has
-V_a < 34 mm/s and the simulated v stays above −0.62 γ0 V even at ε = 0.56.
+**Validity.** The balance neglects the velocity harmonics v_n that the force
+harmonics drive off resonance; they are in quadrature with u2_n, so the error
+is second order, O(ε²) with ε = φ2² |c_eq(0)|/(2ω) = (σ + ζω)/ω (the friction's
+negative damping ratio); tests/test_limit_cycle.py checks V_a against the
+transient integrator (pipeline.squeal.integrator.simulate) over a range of ε.
+At Table 1's state c_eq rises from its negative value at V_a = 0 through 0 well
+before γ changes sign (the steep creep branch of eq 7, |Γ| < 3, is met on the
+negative swing), so every root lies on the falling branch.
 
 **Quadrature.** scipy.integrate.quad on [−π/2, π/2] split at the angles where
 γ = 0 and |Γ| = 3 (eq 7's saturation, f ∈ C² there; the γ = 0 kink of the odd
@@ -99,7 +95,7 @@ def equivalent_damping(V_a: float, contact_state: ct.ContactState) -> float:
     V_a
         Amplitude of the relative lateral velocity v = V_a sin ωt at the contact (m/s), ≥ 0.
     contact_state
-        The steady contact (N, γ0, law), e.g. :func:`pipeline.squeal.stage.contact_from_params`.
+        The steady contact (N, γ0, law), e.g. :func:`pipeline.squeal.inputs.contact_from_params`.
 
     Returns
     -------
@@ -164,7 +160,7 @@ def limit_cycle_velocity_amplitude(
     phi2
         Lateral contact amplitude of the mass-normalised mode (kg^-½); its sign is irrelevant.
     contact_state
-        The steady contact, e.g. :func:`pipeline.squeal.stage.contact_from_params`.
+        The steady contact, e.g. :func:`pipeline.squeal.inputs.contact_from_params`.
     """
     omega, zeta, phi2 = _check_mode(omega, zeta, phi2)
     c_mode = 2.0 * zeta * omega / phi2**2

@@ -2,7 +2,7 @@ r"""Squeal regimes: where the friction instability is absent, wheel-led or rail-
 
 Physics card
 ------------
-The squeal system of pipeline.squeal.stage (wheel eq 2-3, track eq 4-5, contact eq
+The squeal system of pipeline.squeal.model (wheel eq 2-3, track eq 4-5, contact eq
 6-10) linearised about the steady curving state, x' = (A + B J C) x with the
 contact Jacobian
 
@@ -28,7 +28,7 @@ root with the largest σ:
 * ``regime``: ``stable`` (σ ≤ 0), ``wheel`` (wheel-led) or ``rail`` (rail-led);
 * ``rail_margin`` = max(0, −c) · max_ω Re Y_rail(ω): the rail alone, the wheel
   held still, is unstable under the friction damper where |c| Re Y_rail > 1
-  (Nyquist criterion for 1 + c Y_rail = 0, pipeline.squeal.stage.rail_friction_eigenvalues);
+  (Nyquist criterion for 1 + c Y_rail = 0, pipeline.squeal.linear.rail_friction_eigenvalues);
   Y_rail is the lateral point mobility of the rail model's state space, on
   a log grid 20 Hz-12 kHz.
 
@@ -56,12 +56,22 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.squeal import operating_point as opmod
-from pipeline.squeal import stage as squeal
-from pipeline.core.cli import run
 from pipeline.core.io import provenance, read_json, read_npz, write_json
 from pipeline.core.parallel import fork_map, openblas_threads
 from pipeline.core.progress import Progress
+from pipeline.squeal import operating_point as opmod
+from pipeline.squeal.inputs import (
+    as_printed_contact,
+    contact_from_params,
+    load_params,
+    load_track,
+    load_wheel,
+    operating_point,
+    parse_added_damping,
+    with_contact_point,
+)
+from pipeline.squeal.linear import rail_mobility
+from pipeline.squeal.model import Model, RealSystem, Track, contact_jacobian, real_system
 
 #: the map's slope grid: fine where the regimes change, coarse on the rising branch
 SLOPE_GRID = np.concatenate([np.arange(-9.4, 2.0, 0.2), np.arange(2.0, 12.01, 1.0)])
@@ -78,15 +88,15 @@ class Variant:
 
     rail_model: str
     shunt: str
-    model: squeal.Model
-    rs: squeal.RealSystem
+    model: Model
+    rs: RealSystem
     max_re_y_rail: float
 
 
-def _rail_max_re_y(track: squeal.Track) -> float:
+def _rail_max_re_y(track: Track) -> float:
     if track.A_lat.shape[0] == 0:
         return 0.0
-    return float(np.max(squeal.rail_mobility(track, RAIL_MARGIN_F_HZ).real))
+    return float(np.max(rail_mobility(track, RAIL_MARGIN_F_HZ).real))
 
 
 def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MODELS):
@@ -95,32 +105,32 @@ def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MOD
     ``scenarios``: {name: {"added": resolved scenario dict or None,
     "wheel_ss": coupled state space dict or None}}.
     """
-    op = squeal.operating_point(p)
-    base = squeal.as_printed_contact(p)
+    op = operating_point(p)
+    base = as_printed_contact(p)
     f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
-    wheels = {"none": squeal.load_wheel(modes, f_max, None, None, f_min, op.eq1_factor)}
+    wheels = {"none": load_wheel(modes, f_max, None, None, f_min, op.eq1_factor)}
     for name, sc in scenarios.items():
         if sc.get("added") is not None:
-            wheels[f"{name}:added"] = squeal.load_wheel(
+            wheels[f"{name}:added"] = load_wheel(
                 modes, f_max, sc["added"], None, f_min, op.eq1_factor
             )
         if sc.get("wheel_ss") is not None and op.eq1_factor == 1.0:
             # (a coupled state space carries eq 1's damping as zeta: pipeline.scenarios.coupled)
             ss = sc["wheel_ss"]
-            w = squeal.load_wheel(modes, f_max, None, ss, f_min, op.eq1_factor)
+            w = load_wheel(modes, f_max, None, ss, f_min, op.eq1_factor)
             w.f_hz = np.asarray(ss["f_hz"], float)[w.index]
             wheels[f"{name}:coupled"] = w
     out = []
     for rail in rail_models:
-        track = squeal.load_track(track_arrays, rail)
+        track = load_track(track_arrays, rail)
         margin = _rail_max_re_y(track)
         for shunt, wheel in wheels.items():
-            model = squeal.Model(wheel, track, base, p["contact.vertical_law"])
-            out.append(Variant(rail, shunt, model, squeal.real_system(model), margin))
+            model = Model(wheel, track, base, p["contact.vertical_law"])
+            out.append(Variant(rail, shunt, model, real_system(model), margin))
     return out
 
 
-def fastest_root(model: squeal.Model, rs: squeal.RealSystem, J: np.ndarray) -> dict:
+def fastest_root(model: Model, rs: RealSystem, J: np.ndarray) -> dict:
     """Return the oscillatory root of x' = (A + B J C) x with the largest growth rate."""
     Acl = rs.A + rs.B @ J @ rs.C[:2]
     lam = np.linalg.eigvals(Acl)
@@ -157,7 +167,7 @@ def evaluate(v: Variant, slope: float, base) -> dict:
     k = opmod.creep_factor_for_slope(base, slope)
     c_state = opmod.with_creep_factor(base, k)
     model = replace(v.model, contact=c_state)
-    J = squeal.contact_jacobian(model)  # [[c, μ2 k_h], [0, k_h]]
+    J = contact_jacobian(model)  # [[c, μ2 k_h], [0, k_h]]
     c = float(J[0, 0])
     r = fastest_root(model, v.rs, J)
     row = {
@@ -226,8 +236,8 @@ def damping_reading_effect(modes, track_arrays, scs, base, cases: dict) -> dict:
     """
     out = {}
     for tag, p in cases.items():
-        slope = squeal.contact_from_params(p).slope_0
-        rail = squeal.operating_point(p).rail_model
+        slope = contact_from_params(p).slope_0
+        rail = operating_point(p).rail_model
         for reading in opmod.WHEEL_DAMPING:
             q = dict(p)
             q["operating_point.wheel_damping"] = reading
@@ -253,7 +263,7 @@ def load_scenarios(names, results: Path) -> dict:
     for name in names:
         tree = read_json(results / "scenarios" / f"{name}.json")
         tree = {k: v for k, v in tree.items() if not str(k).startswith("_")}
-        added = squeal.parse_added_damping(tree)
+        added = parse_added_damping(tree)
         ss_path = results / "coupled" / name / "wheel_ss.npz"  # required: a one-line error
         arr, _ = read_npz(ss_path)  # names the missing file and its make target
         ss = {k: arr[k] for k in ("A", "B", "C_disp", "C_vel", "A_qdd", "B_qdd", "f_hz")}
@@ -261,18 +271,18 @@ def load_scenarios(names, results: Path) -> dict:
     return out
 
 
-def main(modes, track, params, case, output, scenarios=(), results=Path("results"),
+def run_map(modes, track, params, case, output, scenarios=(), results=Path("results"),
          bench=None, workers: int = 2) -> Path:
     """Compute the map; write ``map.json`` and ``summary.json`` into ``output``."""
     t0 = time.perf_counter()
     modes_arr, _ = read_npz(modes)
-    p = squeal.with_contact_point(squeal.load_params(params), modes_arr, str(modes))
-    p_case = squeal.with_contact_point(squeal.load_params(params, case), modes_arr, str(modes))
-    base = squeal.as_printed_contact(p)
+    p = with_contact_point(load_params(params), modes_arr, str(modes))
+    p_case = with_contact_point(load_params(params, case), modes_arr, str(modes))
+    base = as_printed_contact(p)
     track_arr, _ = read_npz(track)
     scs = load_scenarios(scenarios, Path(results))
-    as_printed = squeal.contact_from_params(p)
-    paper = squeal.contact_from_params(p_case)
+    as_printed = contact_from_params(p)
+    paper = contact_from_params(p_case)
     marks = {"as_printed": as_printed.slope_0, "paper_case": paper.slope_0,
              "table1": p["curving.friction_slope_table1"]}
     vs = variants(modes_arr, track_arr, p, scs)
@@ -281,7 +291,7 @@ def main(modes, track, params, case, output, scenarios=(), results=Path("results
     with Progress("regime map", len(vs)) as prog:
         rows = compute(vs, slopes, base, prog.update, workers)
     wall = time.perf_counter() - t1
-    op_p, op_c = squeal.operating_point(p), squeal.operating_point(p_case)
+    op_p, op_c = operating_point(p), operating_point(p_case)
     summ = {
         "as_printed_slope": as_printed.slope_0,
         "as_printed_creep_reduction_factor": opmod.creep_factor(base, as_printed),
@@ -329,10 +339,8 @@ def main(modes, track, params, case, output, scenarios=(), results=Path("results
     return write_json(out / "summary.json", summ, prov)
 
 
-def cli(argv: list[str] | None = None) -> None:
-    """Command line: ``python -m pipeline.squeal.regimes --modes ... -o results/regimes``."""
-    ap = argparse.ArgumentParser(prog="python -m pipeline.squeal.regimes", description=__doc__.split(
-        "\n")[0])
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    """Options of ``python -m pipeline squeal regimes``."""
     ap.add_argument("--modes", required=True, help="results/modal/modes.npz")
     ap.add_argument("--track", required=True, help="results/track/statespace.npz")
     ap.add_argument("--params", required=True, help="params/curving.toml (the as-printed case)")
@@ -342,15 +350,15 @@ def cli(argv: list[str] | None = None) -> None:
                     help="shunted scenario names (results/scenarios/<name>.json, "
                     "results/coupled/<name>/wheel_ss.npz)")
     ap.add_argument("--results", default="results", help="results folder of the scenarios")
-    ap.add_argument("-o", "--output", required=True, help="results/regimes")
+    ap.add_argument("--out", required=True,
+                    help="the folder to write map.json and summary.json into (results/regimes)")
     ap.add_argument("--workers", type=int, default=2,
                     help="variants solved at a time in forked processes (1: serial)")
     ap.add_argument("--bench", default=None,
                     help="also write timings here (results/bench/regimes.json)")
-    a = ap.parse_args(argv)
-    main(a.modes, a.track, a.params, a.operating_point, a.output, a.scenarios,
-         Path(a.results), a.bench, a.workers)
 
 
-if __name__ == "__main__":
-    raise SystemExit(run(cli))
+def main(a: argparse.Namespace) -> None:
+    """Compute the regime map and write it."""
+    run_map(a.modes, a.track, a.params, a.operating_point, a.out, a.scenarios,
+            Path(a.results), a.bench, a.workers)

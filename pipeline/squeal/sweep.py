@@ -2,12 +2,13 @@
 
 Physics card
 ------------
-Each point of a study is the linear stability analysis of [D] (pipeline.squeal.stage,
-``stability``): the wheel (eq 2-3) + track (eq 4-5) + contact (eq 6-10) system
+Each point of a study is the linear stability analysis of pipeline.squeal.linear
+(``stability``): the wheel (eq 2-3) + track (eq 4-5) + contact (eq 6-10) system
 linearised about the steady curving state, whose complex eigenvalues λ give the
 growth rate σ = Re λ (1/s) and frequency Im λ/2π (Hz) of each mode. A point
 *squeals* when an oscillatory eigenvalue of the coupled system has σ > 0 (the
-transient's early exponential growth; [D] checks the two agree within 10 %).
+transient's early exponential growth; pipeline.squeal.analysis checks the two
+agree).
 
 Studies
 -------
@@ -35,30 +36,46 @@ points; so a remote cluster needs no access to the files. ``--scheduler
 tcp://host:port`` uses an existing cluster, the default a ``LocalCluster``,
 ``--serial`` no Dask at all. Results are sorted by point index, so the table is
 the same whichever way it was computed. Outputs: a tidy CSV (one row per point
-and metric), a JSON beside it (provenance and the CSV's SHA-256), a map figure.
+and metric, pipeline.squeal.sweep_table), a JSON beside it (provenance and the
+CSV's SHA-256). Figs 22 and 23 are separate actions that read the CSV
+(pipeline.squeal.fig22_creepage_speed, pipeline.squeal.fig23_detuning).
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-import io as _io
+import hashlib
 import itertools
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from distributed import Client, LocalCluster, as_completed
 
-from pipeline.core.cli import run
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import atomic_path, provenance, read_json, read_npz, write_json
 from pipeline.core.progress import Progress
+from pipeline.scenarios import coupled as cs
+from pipeline.scenarios.resolve import zeta_added_from
+from pipeline.squeal import operating_point as opmod
+from pipeline.squeal import regimes
+from pipeline.squeal.inputs import (
+    as_printed_contact,
+    contact_from_params,
+    load_params,
+    load_track,
+    load_wheel,
+    operating_point,
+    with_contact_point,
+)
+from pipeline.squeal.linear import stability
+from pipeline.squeal.model import Model, Track, contact_jacobian, real_system
+from pipeline.squeal.sweep_table import csv_text
 
 MODE_KEYS = ("f_hz", "zeta", "m_nd", "n_nc", "family", "phi_contact")
 
 
-# --------------------------------------------------------------------- context
 def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=None,
             free_wheel_path=None, case_path=None) -> dict:
     """Read every input once into plain arrays and dicts (picklable, file-free).
@@ -67,17 +84,15 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
     reduction factor, found at Table 1's state, is held fixed over the sweep (a
     property of the surfaces), so the slope varies with γ2 and V as eq 7-9 say.
     """
-    from pipeline.squeal import operating_point as opmod
-    from pipeline.squeal import stage as squeal
 
     modes, _ = read_npz(modes_path)
-    p = squeal.with_contact_point(squeal.load_params(curving_path, case_path), modes,
+    p = with_contact_point(load_params(curving_path, case_path), modes,
                                   str(modes_path))
     ctx: dict[str, Any] = {
         "modes": {k: np.asarray(modes[k]) for k in MODE_KEYS},
         "params": p,
-        "creep_factor": opmod.creep_factor(squeal.as_printed_contact(p),
-                                           squeal.contact_from_params(p)),
+        "creep_factor": opmod.creep_factor(as_printed_contact(p),
+                                           contact_from_params(p)),
         "track": None, "coupling": None, "free_wheel": None, "scenarios": {},
         "inputs": [str(modes_path), str(curving_path)]
         + ([str(case_path)] if case_path is not None else []),
@@ -106,28 +121,23 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
 
 
 def _added(sc: dict) -> dict[str, float]:
-    from pipeline.scenarios.resolve import zeta_added_from
-
     return {f"{m}_{n}": z for (m, n), z in zeta_added_from(sc).items()}
 
 
 def _model(ctx: dict, scenario: str, gamma2: float, speed: float, wheel_ss: dict | None = None):
-    from pipeline.squeal import operating_point as opmod
-    from pipeline.squeal import stage as squeal
-
     p = dict(ctx["params"])
     p["curving.lateral_creepage"] = float(gamma2)
     p["curving.speed_m_s"] = float(speed)
-    op = squeal.operating_point(p)
-    contact = opmod.with_creep_factor(squeal.as_printed_contact(p), ctx["creep_factor"])
+    op = operating_point(p)
+    contact = opmod.with_creep_factor(as_printed_contact(p), ctx["creep_factor"])
     f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
     added = None if wheel_ss is not None else _added(ctx["scenarios"][scenario])
-    wheel = squeal.load_wheel(ctx["modes"], f_max, added, wheel_ss, f_min, op.eq1_factor)
+    wheel = load_wheel(ctx["modes"], f_max, added, wheel_ss, f_min, op.eq1_factor)
     if wheel_ss is not None:
         wheel.f_hz = np.asarray(wheel_ss["f_hz"], float)[wheel.index]
-    track = (squeal.Track.rigid() if ctx["track"] is None
-             else squeal.load_track(ctx["track"], op.rail_model))
-    return squeal.Model(wheel, track, contact, p["contact.vertical_law"])
+    track = (Track.rigid() if ctx["track"] is None
+             else load_track(ctx["track"], op.rail_model))
+    return Model(wheel, track, contact, p["contact.vertical_law"])
 
 
 #: ``regime_code`` of a sweep point (pipeline.squeal.regimes.regime)
@@ -135,10 +145,7 @@ REGIME_CODE = {"stable": 0.0, "wheel": 1.0, "rail": 2.0}
 
 
 def _stability_metrics(model) -> dict[str, float]:
-    from pipeline.squeal import regimes
-    from pipeline.squeal import stage as squeal
-
-    eig = squeal.stability(model)
+    eig = stability(model)
     wheel = [e for e in eig if e["f_hz"] > 1.0]
     top = max(wheel, key=lambda e: e["sigma_per_s"]) if wheel else None
     unstable = [e for e in wheel if e["sigma_per_s"] > 0]
@@ -146,7 +153,7 @@ def _stability_metrics(model) -> dict[str, float]:
            "f_squeal_hz": top["f_hz"] if top else float("nan"),
            "n_unstable": float(len(unstable)), "squeal": float(bool(unstable))}
     # who leads the fastest root: its eigenvector's rail/wheel lateral velocity ratio
-    fr = regimes.fastest_root(model, squeal.real_system(model), squeal.contact_jacobian(model))
+    fr = regimes.fastest_root(model, real_system(model), contact_jacobian(model))
     out["vr_over_vw"] = fr["vr_over_vw"]
     out["regime_code"] = REGIME_CODE[regimes.regime(fr)]
     for lab in ("0_0", "2_0", "3_0"):   # the paper's squealing modes (§4.1)
@@ -157,8 +164,6 @@ def _stability_metrics(model) -> dict[str, float]:
 
 
 def _coupled(ctx: dict, scenario: str, detune_L: float):
-    from pipeline.scenarios import coupled as cs
-
     sc = ctx["scenarios"][scenario]
     if ctx["coupling"] is None:
         raise ResultError("sweep detuning: needs results/piezo/coupling.npz (--coupling)")
@@ -171,8 +176,6 @@ def _coupled(ctx: dict, scenario: str, detune_L: float):
 
 def evaluate(ctx: dict, task: dict) -> dict:
     """Metrics of one sweep point (pure: the same task gives the same numbers)."""
-    from pipeline.scenarios import coupled as cs
-
     study, s = task["study"], task["scenario"]
     p = ctx["params"]
     if study == "curving":
@@ -213,7 +216,6 @@ def grid(study: str, scenarios: list[str], **axes) -> list[dict]:
             for i, pt in enumerate(pts)]
 
 
-# --------------------------------------------------------------------- execution
 def run_serial(ctx: dict, tasks: list[dict], label: str = "sweep") -> list[dict]:
     """Evaluate every point in this process."""
     out = []
@@ -227,8 +229,6 @@ def run_serial(ctx: dict, tasks: list[dict], label: str = "sweep") -> list[dict]
 def run_dask(ctx: dict, tasks: list[dict], scheduler: str | None = None, n_workers: int = 2,
              processes: bool = True, label: str = "sweep") -> list[dict]:
     """Evaluate the points on a Dask cluster (``scheduler`` address, or a new LocalCluster)."""
-    from distributed import Client, LocalCluster, as_completed
-
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=processes,
@@ -251,38 +251,8 @@ def run_dask(ctx: dict, tasks: list[dict], scheduler: str | None = None, n_worke
     return sorted(out, key=lambda r: r["index"])
 
 
-# --------------------------------------------------------------------- outputs
-PARAM_COLS = ("study", "scenario", "gamma2", "speed_m_s", "detune_L")
-
-
-def tidy_rows(results: list[dict]) -> list[dict]:
-    """One row per (point, metric): index, parameters, metric, value."""
-    rows = []
-    for r in results:
-        params = {c: r.get(c, "") for c in PARAM_COLS}
-        for k, v in r.items():
-            if k in PARAM_COLS or k == "index":
-                continue
-            rows.append({"index": r["index"], **params, "metric": k, "value": float(v)})
-    return rows
-
-
-def csv_text(results: list[dict]) -> str:
-    """Return the tidy table as CSV text (values as repr: exact round trip)."""
-    buf = _io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=["index", *PARAM_COLS, "metric", "value"],
-                       lineterminator="\n")
-    w.writeheader()
-    for row in tidy_rows(results):
-        w.writerow({**row, "value": repr(row["value"])})
-    return buf.getvalue()
-
-
-def write_outputs(results: list[dict], output: str | Path, prov: dict,
-                  figure: str | Path | None = None) -> Path:
-    """Write the CSV, its JSON record (provenance + checksum) and the map figure."""
-    import hashlib
-
+def write_outputs(results: list[dict], output: str | Path, prov: dict) -> Path:
+    """Write the CSV and its JSON record (provenance + checksum)."""
     output = Path(output)
     text = csv_text(results)
     with atomic_path(output) as tmp:
@@ -290,73 +260,7 @@ def write_outputs(results: list[dict], output: str | Path, prov: dict,
     write_json(output.with_suffix(".json"),
                {"csv": output.name, "csv_sha256": hashlib.sha256(text.encode()).hexdigest(),
                 "n_points": len(results)}, prov)
-    if figure is not None:
-        figure_map(results, figure)
     return output
-
-
-def figure_map(results: list[dict], path: str | Path) -> None:
-    """Draw the study's map.
-
-    Curving: σ_max over γ2 × V per scenario (contour σ = 0: squeal boundary).
-    Detuning: least damping of (2,0), (3,0) and σ_max against the L factor.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    study = results[0]["study"]
-    scen = list(dict.fromkeys(r["scenario"] for r in results))
-    if study == "curving":
-        g = sorted({r["gamma2"] for r in results})
-        v = sorted({r["speed_m_s"] for r in results})
-        fig, axes = plt.subplots(1, len(scen), figsize=(3.8 * len(scen) + 1.2, 3.8), squeeze=False,
-                                 constrained_layout=True)
-        vals = np.array([r["sigma_max_per_s"] for r in results])
-        lim = max(np.nanmax(np.abs(vals)), 1e-9)
-        for ax, s in zip(axes[0], scen, strict=True):
-            Z = np.full((len(v), len(g)), np.nan)
-            for r in results:
-                if r["scenario"] == s:
-                    Z[v.index(r["speed_m_s"]), g.index(r["gamma2"])] = r["sigma_max_per_s"]
-            im = ax.pcolormesh(np.array(g) * 1e3, v, Z, shading="nearest", cmap="RdBu_r",
-                               vmin=-lim, vmax=lim)
-            if len(g) > 1 and len(v) > 1 and np.nanmin(Z) < 0 < np.nanmax(Z):
-                ax.contour(np.array(g) * 1e3, v, Z, levels=[0.0], colors="k", linewidths=1)
-            for code, mk, lab in ((1.0, "o", "wheel-led"), (2.0, "x", "rail-led")):
-                pts = [(r["gamma2"] * 1e3, r["speed_m_s"]) for r in results
-                       if r["scenario"] == s and r.get("regime_code") == code]
-                if pts:
-                    ax.plot(*zip(*pts, strict=True), mk, color="k", ms=4, mfc="none",
-                            ls="none", label=lab)
-            if ax is axes[0][0]:
-                ax.legend(fontsize=7, loc="upper right")
-            ax.set(title=s, xlabel="lateral creepage γ2 (10⁻³)", ylabel="train speed V (m/s)")
-        fig.colorbar(im, ax=axes[0].tolist(), label="largest growth rate σ (1/s); > 0: squeal")
-        fig.suptitle("Fig 22: squeal occurrence (linear stability) over creepage and speed; "
-                     "black line σ = 0; o wheel-led, x rail-led fastest root", fontsize=10)
-    else:
-        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
-        for s in scen:
-            rs = [r for r in results if r["scenario"] == s]
-            x = [100 * (r["detune_L"] - 1) for r in rs]
-            for lab, ls in (("2_0", "-"), ("3_0", "--")):
-                if f"zeta_least_{lab}" in rs[0]:
-                    a.plot(x, [r[f"zeta_least_{lab}"] for r in rs], ls, marker="o", ms=3,
-                           label=f"{s} ({lab.replace('_', ',')})")
-            b.plot(x, [r["sigma_max_per_s"] for r in rs], marker="o", ms=3, label=s)
-        a.set(xlabel="inductance detuning (%)", ylabel="least damping ratio ζ of the mode",
-              yscale="log", title="coupled wheel + circuits")
-        b.axhline(0, color="k", lw=0.8)
-        b.set(xlabel="inductance detuning (%)", ylabel="largest growth rate σ (1/s)",
-              title="squeal system (> 0: squeal)")
-        for ax in (a, b):
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=7)
-    from pipeline.report.stage import _save
-
-    _save(fig, path)
 
 
 def _axis(text: str) -> np.ndarray:
@@ -370,9 +274,9 @@ def _axis(text: str) -> np.ndarray:
         raise ParameterError(f"sweep axis {text!r}: expected lo:hi:n or a,b,c") from exc
 
 
-def main(study, modes, track, params, scenario_jsons, output, coupling=None, figure=None,
-         scheduler=None, serial=False, n_workers=2, free_wheel=None, case=None, **axes) -> Path:
-    """Run one study and write its CSV, JSON and figure (``case``: operating case file)."""
+def run_study(study, modes, track, params, scenario_jsons, output, coupling=None,
+              scheduler=None, serial=False, n_workers=2, free_wheel=None, case=None, **axes) -> Path:
+    """Run one study and write its CSV and JSON (``case``: operating case file)."""
     ctx = context(modes, track, params, scenario_jsons, coupling, free_wheel, case)
     names = list(ctx["scenarios"])
     if study == "detuning":
@@ -385,22 +289,20 @@ def main(study, modes, track, params, scenario_jsons, output, coupling=None, fig
             raise ParameterError(f"sweep: axis {a} has non-finite values")
     results = run_serial(ctx, tasks) if serial else run_dask(ctx, tasks, scheduler, n_workers)
     executor = "serial" if serial else (scheduler or "LocalCluster")
-    from pipeline.squeal import stage as squeal
 
     prov = provenance(ctx["inputs"], {"study": study, "executor": executor,
                                       "operating_point":
-                                          squeal.operating_point(ctx["params"]).as_dict(),
+                                          operating_point(ctx["params"]).as_dict(),
                                       "creep_reduction_factor": ctx["creep_factor"],
                                       **{k: list(v) for k, v in axes.items()}})
-    return write_outputs(results, output, prov, figure)
+    return write_outputs(results, output, prov)
 
 
-def cli(argv: list[str] | None = None) -> None:
-    """Command line: ``python -m pipeline.squeal.sweep {curving,detuning} ...``."""
-    ap = argparse.ArgumentParser(prog="python -m pipeline.squeal.sweep",
-                                 description=__doc__.split("\n")[0])
-    ap.add_argument("study", choices=("curving", "detuning"))
-    ap.add_argument("--modes", required=True)
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    """Options of ``python -m pipeline squeal sweep``."""
+    ap.add_argument("--study", required=True, choices=("curving", "detuning"),
+                    help="curving: creepage x speed; detuning: inductances x (1 + delta)")
+    ap.add_argument("--modes", required=True, help="results/modal/modes.npz")
     ap.add_argument("--track", default=None, help="results/track/statespace.npz (omit: rigid rail)")
     ap.add_argument("--params", required=True, help="params/curving.toml")
     ap.add_argument("--operating-point", default=None,
@@ -415,14 +317,13 @@ def cli(argv: list[str] | None = None) -> None:
     ap.add_argument("--scheduler", default=None, help="tcp://host:port of an existing cluster")
     ap.add_argument("--serial", action="store_true", help="no Dask: evaluate in this process")
     ap.add_argument("--workers", type=int, default=2, help="LocalCluster workers")
-    ap.add_argument("--figure", default=None)
-    ap.add_argument("-o", "--output", required=True, help="tidy CSV")
-    a = ap.parse_args(argv)
+    ap.add_argument("--out", required=True,
+                    help="the tidy CSV to write (its JSON record is written beside it)")
+
+
+def main(a: argparse.Namespace) -> None:
+    """Run one study and write its table."""
     axes = ({"gamma2": _axis(a.gamma), "speed_m_s": _axis(a.speed)} if a.study == "curving"
             else {"detune_L": _axis(a.detune)})
-    main(a.study, a.modes, a.track, a.params, a.scenarios, a.output, a.coupling, a.figure,
-         a.scheduler, a.serial, a.workers, a.free_wheel, a.operating_point, **axes)
-
-
-if __name__ == "__main__":
-    raise SystemExit(run(cli))
+    run_study(a.study, a.modes, a.track, a.params, a.scenarios, a.out, a.coupling,
+              a.scheduler, a.serial, a.workers, a.free_wheel, a.operating_point, **axes)
