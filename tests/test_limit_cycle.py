@@ -1,7 +1,7 @@
 """Limit-cycle amplitude by energy balance (pipeline.squeal.limit_cycle) against the transient.
 
 One wheel mode at the (2,0) mode's frequency and eq 1 damping, φ3 = 0, on a rigid
-rail, at Table 1's contact state, integrated by pipeline.squeal.stage.simulate at the
+rail, at Table 1's contact state, integrated by pipeline.squeal.integrator.simulate at the
 production step (params/curving.toml: store rate, points per period).
 """
 
@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from pipeline.squeal import limit_cycle as lc
-from pipeline.squeal import stage as squeal
+from pipeline.squeal import inputs as sq_inputs
+from pipeline.squeal import integrator as sq_integ
+from pipeline.squeal import model as sq_model
 from pipeline.core.errors import ParameterError
 
 F_HZ, ZETA = 363.4, 1e-3  # the (2,0) mode of results/modal/modes.npz: frequency, eq 1 damping
@@ -22,16 +24,16 @@ N_CYC = 300  # steady cycles analysed at the end of a run
 @pytest.fixture(scope="module")
 def params():
     # the production wheel's contact point: r_c = 0.46 − 0.025 · 0.0134 m, x_c = 13.4 mm
-    return squeal.with_contact_point(squeal.load_params(), {"contact_ry": [0.459665, 0.0134]})
+    return sq_inputs.with_contact_point(sq_inputs.load_params(), {"contact_ry": [0.459665, 0.0134]})
 
 
 @pytest.fixture(scope="module")
 def contact(params):
-    return squeal.contact_from_params(params)
+    return sq_inputs.contact_from_params(params)
 
 
 def one_mode(contact, phi2):
-    w = squeal.Wheel(
+    w = sq_model.Wheel(
         f_hz=np.array([F_HZ]),
         zeta=np.array([ZETA]),
         phi=np.array([[phi2, 0.0]]),
@@ -39,11 +41,11 @@ def one_mode(contact, phi2):
         index=np.array([0]),
         n_file=1,
     )
-    return squeal.Model(w, squeal.Track.rigid(), contact)
+    return sq_model.Model(w, sq_model.Track.rigid(), contact)
 
 
 def step(params):
-    return squeal.choose_step(
+    return sq_integ.choose_step(
         F_HZ, params["simulation.store_rate_hz"], params["simulation.points_per_period"]
     )
 
@@ -82,8 +84,8 @@ def limit_cycle_run(contact, params, phi2):
     t_end = math.log(1e3) / sigma + 12 / rate + N_CYC / F_HZ
     dt, every = step(params)
     model = one_mode(contact, phi2)
-    resp = squeal.simulate(model, t_end, dt, every, impulse=1e-3 * V_a / phi2**2)
-    q = squeal.modal_histories(model, squeal.diagonalise(model), resp)[0][:, 0]
+    resp = sq_integ.simulate(model, t_end, dt, every, impulse=1e-3 * V_a / phi2**2)
+    q = sq_integ.modal_histories(model, sq_integ.diagonalise(model), resp)[0][:, 0]
     last = resp.t > t_end - N_CYC / F_HZ
     t, v = resp.t[last], resp.Y[last, 0]
     f = cycle_frequency(t, v)
@@ -178,9 +180,9 @@ def test_linear_growth_rate_matches_transient(contact, params):
     model = one_mode(contact, phi2)
     dt, every = step(params)
     # from |Δv2| = 1e-9 m/s to 1e-4 m/s: c_eq departs from c_eq(0) by < 1.3e-5 there
-    resp = squeal.simulate(model, math.log(1e5) / sigma, dt, every, impulse=1e-9 / phi2**2)
+    resp = sq_integ.simulate(model, math.log(1e5) / sigma, dt, every, impulse=1e-9 / phi2**2)
     assert np.abs(resp.Y[:, 0]).max() < 1.1e-4
-    q, qd, _ = squeal.modal_histories(model, squeal.diagonalise(model), resp)
+    q, qd, _ = sq_integ.modal_histories(model, sq_integ.diagonalise(model), resp)
     eta = np.abs(left[0, k] * qd[:, 0] + left[1, k] * q[:, 0])
     assert np.polyfit(resp.t, np.log(eta), 1)[0] == pytest.approx(sigma, rel=2e-3)
 

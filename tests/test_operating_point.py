@@ -10,7 +10,8 @@ import pytest
 from test_squeal import files, modes_dict, table1_params, track_dict  # noqa: F401  (fixtures)
 
 from pipeline.core import io
-from pipeline.squeal import stage as squeal
+from pipeline.squeal import inputs as sq_inputs
+from pipeline.squeal import run as sq_run
 from pipeline.squeal import operating_point as opmod
 from pipeline.core.errors import ParameterError, ResultError
 
@@ -25,9 +26,9 @@ def case_file(tmp_path, body: str, name="case.toml"):
 
 def test_default_is_eq7_9_as_printed():
     p = table1_params()
-    op = squeal.operating_point(p)
+    op = sq_inputs.operating_point(p)
     assert (op.friction_slope, op.rail_model, op.wheel_damping) == ("eq7-9", "head_roll", "zeta")
-    a, b = squeal.contact_from_params(p), squeal.as_printed_contact(p)
+    a, b = sq_inputs.contact_from_params(p), sq_inputs.as_printed_contact(p)
     assert a.law.K == b.law.K and a.slope_0 == b.slope_0
 
 
@@ -35,7 +36,7 @@ def test_default_is_eq7_9_as_printed():
 def test_prescribed_slope_is_reached_within_eq7_9(tmp_path, slope):
     body = f'friction_slope = "prescribed"\nprescribed_slope = {slope}\n'
     p = table1_params(case_file(tmp_path, body))
-    c, base = squeal.contact_from_params(p), squeal.as_printed_contact(p)
+    c, base = sq_inputs.contact_from_params(p), sq_inputs.as_printed_contact(p)
     assert c.slope_0 == pytest.approx(slope, abs=1e-9)
     k = opmod.creep_factor(base, c)
     k_peak, k_sat = opmod.falling_branch(base)
@@ -48,7 +49,7 @@ def test_prescribed_slope_is_reached_within_eq7_9(tmp_path, slope):
 
 
 def test_slope_falls_monotonically_on_the_branch():
-    base = squeal.as_printed_contact(table1_params())
+    base = sq_inputs.as_printed_contact(table1_params())
     k_peak, k_sat = opmod.falling_branch(base)
     ks = np.linspace(k_peak, k_sat, 200)
     s = [opmod.with_creep_factor(base, k).slope_0 for k in ks]
@@ -62,7 +63,7 @@ def test_creep_reduction_scales_kalkers_coefficient(tmp_path):
     p = table1_params(
         case_file(tmp_path, 'friction_slope = "creep_reduction"\ncreep_reduction_factor = 0.7\n')
     )
-    c, base = squeal.contact_from_params(p), squeal.as_printed_contact(p)
+    c, base = sq_inputs.contact_from_params(p), sq_inputs.as_printed_contact(p)
     assert c.law.K == pytest.approx(0.7 * base.law.K, rel=1e-15)
     assert c.slope_0 > base.slope_0  # off saturation: the falling slope flattens
 
@@ -92,45 +93,45 @@ def test_bad_operating_point_one_line_error_naming_the_key(tmp_path, body, key):
 
 
 def test_bad_value_in_the_curving_file_itself(tmp_path):
-    text = squeal.PARAMS.read_text().replace('rail_model = "head_roll"', 'rail_model = "Head"')
+    text = sq_inputs.PARAMS.read_text().replace('rail_model = "head_roll"', 'rail_model = "Head"')
     bad = tmp_path / "curving.toml"
     bad.write_text(text)
     with pytest.raises(ParameterError, match="operating_point.rail_model"):
-        squeal.load_params(bad)
+        sq_inputs.load_params(bad)
 
 
 def test_case_file_needs_its_reason(tmp_path):
     p = tmp_path / "c.toml"
     p.write_text('[case]\nname = "x"\n[operating_point]\nrail_model = "rigid"\n')
     with pytest.raises(ParameterError, match="case.why"):
-        squeal.load_params(squeal.PARAMS, p)
+        sq_inputs.load_params(sq_inputs.PARAMS, p)
 
 
 def test_rail_models_pick_the_lateral_state_space():
     arr = track_dict()
     A, B, C = arr["A_lat"], arr["B_lat"], arr["C_lat"]
     arr.update({"A_lat_bending": 2 * A, "B_lat_bending": B, "C_lat_bending": C})
-    hr = squeal.load_track(arr, "head_roll")
-    bo = squeal.load_track(arr, "bending_only")
-    rg = squeal.load_track(arr, "rigid")
+    hr = sq_inputs.load_track(arr, "head_roll")
+    bo = sq_inputs.load_track(arr, "bending_only")
+    rg = sq_inputs.load_track(arr, "rigid")
     np.testing.assert_array_equal(hr.A_lat, A)
     np.testing.assert_array_equal(bo.A_lat, 2 * A)
     assert rg.A_lat.shape == (0, 0) and rg.C_lat.shape == (2, 0)
     for t in (hr, bo, rg):  # the vertical rail is the same in all three
         np.testing.assert_array_equal(t.A_vert, arr["A_vert"])
     with pytest.raises(ResultError, match="A_lat_bending"):
-        squeal.load_track(track_dict(), "bending_only")
+        sq_inputs.load_track(track_dict(), "bending_only")
 
 
 def test_loss_factor_reading_halves_eq1_damping(files, tmp_path):  # noqa: F811
-    zeta = squeal.build(files / "modes.npz", files / "statespace.npz", squeal.PARAMS)[0].wheel.zeta
+    zeta = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS)[0].wheel.zeta
     case = case_file(tmp_path, 'wheel_damping = "loss_factor"\n')
-    m, p, inputs = squeal.build(files / "modes.npz", files / "statespace.npz", squeal.PARAMS,
+    m, p, inputs = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS,
                                 case_path=case)
     np.testing.assert_allclose(m.wheel.zeta, 0.5 * zeta, rtol=1e-15)
     assert case in inputs
     # a shunt's added damping is a damping ratio in both readings
-    m2, _, _ = squeal.build(files / "modes.npz", files / "statespace.npz", squeal.PARAMS,
+    m2, _, _ = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS,
                             added={"3_0": 0.02}, case_path=case)
     j = m2.wheel.labels.index("3_0")
     assert m2.wheel.zeta[j] == pytest.approx(0.5 * zeta[j] + 0.02, rel=1e-14)
@@ -142,14 +143,14 @@ def test_loss_factor_reading_refused_for_a_coupled_state_space():
     ss = {"A": -np.eye(N), "B": np.zeros((N, 2)), "C_disp": np.zeros((2, N)),
           "C_vel": np.zeros((2, N)), "A_qdd": np.zeros((n, N)), "B_qdd": np.zeros((n, 2))}
     with pytest.raises(ParameterError, match="wheel_damping"):
-        squeal.load_wheel(md, 1e4, ss=ss, eq1_factor=0.5)
+        sq_inputs.load_wheel(md, 1e4, ss=ss, eq1_factor=0.5)
 
 
 def test_choice_recorded_and_nothing_written_on_bad_input(files, tmp_path):  # noqa: F811
     case = case_file(tmp_path, 'friction_slope = "prescribed"\nprescribed_slope = -2.0\n'
                                 'rail_model = "rigid"\n')
     out = tmp_path / "run"
-    squeal.main(files / "modes.npz", files / "statespace.npz", squeal.PARAMS, out,
+    sq_run.run_scenario(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, out,
                 t_end_s=0.02, case_path=case)
     summ = io.read_json(out / "summary.json")
     prov = summ["_provenance"]
@@ -162,7 +163,7 @@ def test_choice_recorded_and_nothing_written_on_bad_input(files, tmp_path):  # n
     bad = case_file(tmp_path, 'rail_model = "flexible"\n', "bad.toml")
     out2 = tmp_path / "run2"
     with pytest.raises(ParameterError):
-        squeal.main(files / "modes.npz", files / "statespace.npz", squeal.PARAMS, out2,
+        sq_run.run_scenario(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, out2,
                     t_end_s=0.02, case_path=bad)
     assert not out2.exists()
 
@@ -172,11 +173,11 @@ def test_the_paper_case_is_a_declared_calibration_inside_polachs_range():
     lies in Polach's range, and the file says what was calibrated."""
     from pipeline.squeal import regimes
 
-    case = squeal.PARAMS.parent / "paper_case.toml"
+    case = sq_inputs.PARAMS.parent / "paper_case.toml"
     assert "CALIBRATED" in case.read_text()
     contact = {"contact_ry": [0.459665, 0.0134]}  # the production wheel's contact point
-    p = squeal.with_contact_point(squeal.load_params(squeal.PARAMS, case), contact)
-    k = opmod.creep_factor(squeal.as_printed_contact(p), squeal.contact_from_params(p))
+    p = sq_inputs.with_contact_point(sq_inputs.load_params(sq_inputs.PARAMS, case), contact)
+    k = opmod.creep_factor(sq_inputs.as_printed_contact(p), sq_inputs.contact_from_params(p))
     lo, hi = regimes.POLACH_RANGE
     assert lo <= k <= hi
 
@@ -200,12 +201,12 @@ REPORT_ONLY = {"curving.curve_radius_m"}
 
 
 def test_every_curving_key_the_schema_validates_is_read(files, tmp_path, monkeypatch):  # noqa: F811
-    orig = squeal.with_contact_point
+    orig = sq_inputs.with_contact_point
     _Reads.seen = set()
-    monkeypatch.setattr(squeal, "with_contact_point", lambda *a, **k: _Reads(orig(*a, **k)))
-    squeal.main(files / "modes.npz", files / "statespace.npz", squeal.PARAMS, tmp_path / "run")
-    unread = set(squeal.SCHEMA) - _Reads.seen - REPORT_ONLY
+    monkeypatch.setattr(sq_inputs, "with_contact_point", lambda *a, **k: _Reads(orig(*a, **k)))
+    sq_run.run_scenario(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, tmp_path / "run")
+    unread = set(sq_inputs.SCHEMA) - _Reads.seen - REPORT_ONLY
     assert not unread, sorted(unread)
     for k in REPORT_ONLY:  # and the report does show it
-        shown = (squeal.PARAMS.parent / "paper_values.toml").read_text()
+        shown = (sq_inputs.PARAMS.parent / "paper_values.toml").read_text()
         assert f"params/curving.toml:{k}" in shown

@@ -1,7 +1,7 @@
 """Squeal regime map (pipeline.squeal.regimes) on the synthetic wheel and track of test_squeal.
 
 The map's fastest root is checked against an independent full eigendecomposition
-of the same linearised system (pipeline.squeal.stage.stability), its regime against the
+of the same linearised system (pipeline.squeal.linear.stability), its regime against the
 transient it predicts, and its outputs against the contract the figure reads.
 """
 
@@ -12,7 +12,10 @@ from test_squeal import modes_dict, sdof, track_dict
 from pipeline.core import io
 from pipeline.squeal import regimes
 from pipeline.squeal import fig24_regimes as regimes_figure
-from pipeline.squeal import stage as squeal
+from pipeline.squeal import inputs as sq_inputs
+from pipeline.squeal import linear as sq_linear
+from pipeline.squeal import model as sq_model
+from pipeline.squeal import run as sq_run
 from pipeline.squeal import operating_point as opmod
 
 CASE = '[case]\nname = "t"\nwhy = "test"\n[operating_point]\n'
@@ -33,9 +36,9 @@ def tree(tmp_path_factory):
 
 def _variants(tree):
     modes, _ = io.read_npz(tree / "modes.npz")
-    p = squeal.with_contact_point(squeal.load_params(), modes)
+    p = sq_inputs.with_contact_point(sq_inputs.load_params(), modes)
     tr, _ = io.read_npz(tree / "statespace.npz")
-    return regimes.variants(modes, tr, p, {}), squeal.as_printed_contact(p)
+    return regimes.variants(modes, tr, p, {}), sq_inputs.as_printed_contact(p)
 
 
 @pytest.mark.parametrize("slope", [-8.0, -2.0, 5.0])
@@ -44,14 +47,14 @@ def test_fastest_root_matches_the_full_eigendecomposition(tree, slope):
     for v in vs:
         row = regimes.evaluate(v, slope, base)
         c = opmod.with_creep_factor(base, opmod.creep_factor_for_slope(base, slope))
-        model = squeal.Model(v.model.wheel, v.model.track, c)
-        eig = [e for e in squeal.stability(model) if e["f_hz"] > 1.0]
+        model = sq_model.Model(v.model.wheel, v.model.track, c)
+        eig = [e for e in sq_linear.stability(model) if e["f_hz"] > 1.0]
         top = eig[0]
         assert row["sigma_max_per_s"] == pytest.approx(top["sigma_per_s"], rel=1e-9, abs=1e-9)
         assert row["f_fastest_hz"] == pytest.approx(top["f_hz"], rel=1e-9)
         # the eigenvector by inverse iteration against numpy's, through the outputs
-        rs = squeal.real_system(model)
-        Acl = rs.A + rs.B @ squeal.contact_jacobian(model) @ rs.C[:2]
+        rs = sq_model.real_system(model)
+        Acl = rs.A + rs.B @ sq_model.contact_jacobian(model) @ rs.C[:2]
         lam, V = np.linalg.eig(Acl)
         j = int(np.argmin(np.abs(lam - (top["sigma_per_s"] + 2j * np.pi * top["f_hz"]))))
         y = rs.C @ V[:, j]
@@ -71,14 +74,14 @@ def test_regimes_and_rail_margin(tree):
     # the rail margin is |c| max Re Y_rail of the rail's own state space
     f = regimes.RAIL_MARGIN_F_HZ
     row = regimes.evaluate(by[("head_roll", "none")], -8.0, base)
-    y = squeal.rail_mobility(by[("head_roll", "none")].model.track, f)
+    y = sq_linear.rail_mobility(by[("head_roll", "none")].model.track, f)
     assert row["rail_margin"] == pytest.approx(-row["c_N_s_per_m"] * y.real.max(), rel=1e-12)
 
 
 def test_map_point_agrees_with_the_transient(tree, tmp_path):
     """The paper-like case (rigid rail, slope -2): the transient squeals at the map's root."""
     out = tmp_path / "run"
-    squeal.main(tree / "modes.npz", tree / "statespace.npz", squeal.PARAMS, out, t_end_s=0.6,
+    sq_run.run_scenario(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS, out, t_end_s=0.6,
                 case_path=tree / "case.toml")
     s = io.read_json(out / "summary.json")
     vs, base = _variants(tree)
@@ -93,7 +96,7 @@ def test_map_point_agrees_with_the_transient(tree, tmp_path):
 
 def test_main_writes_the_contract_and_the_figure(tree, tmp_path):
     out = tmp_path / "regimes"
-    regimes.main(tree / "modes.npz", tree / "statespace.npz", squeal.PARAMS, tree / "case.toml",
+    regimes.run_map(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS, tree / "case.toml",
                  out, bench=tmp_path / "bench.json")
     m = io.read_json(out / "map.json")
     need = {"slope", "c_N_s_per_m", "rail_model", "shunt", "sigma_max_per_s", "f_fastest_hz",
@@ -104,7 +107,7 @@ def test_main_writes_the_contract_and_the_figure(tree, tmp_path):
     assert s["paper_case_rail_model"] == "rigid"
     assert s["paper_case_slope"] == pytest.approx(-2.0, abs=1e-9)
     assert s["as_printed_slope"] == pytest.approx(
-        squeal.as_printed_contact(squeal.with_contact_point(squeal.load_params(),
+        sq_inputs.as_printed_contact(sq_inputs.with_contact_point(sq_inputs.load_params(),
                                                             modes_dict())).slope_0)
     slopes = sorted({r["slope"] for r in m["rows"]})
     assert slopes[0] <= s["as_printed_slope"] and slopes[-1] >= s["table1_slope"]

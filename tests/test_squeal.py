@@ -1,7 +1,7 @@
-"""Transient squeal stage (pipeline.squeal.stage) on synthetic modal and track data.
+"""Transient squeal stage (pipeline.squeal: model, integrator, analysis, actions) on synthetic modal and track data.
 
 The fixtures follow pipeline/core/contracts.py exactly (modes.npz and statespace.npz
-layouts), so the same code paths run as on engineer A's and C's results.
+layouts), so the same code paths run as on the modal and track stages' results.
 """
 
 import json
@@ -12,7 +12,16 @@ import pytest
 
 from pipeline.squeal import contact as ct
 from pipeline.core import io
-from pipeline.squeal import stage as squeal
+from pipeline.squeal import analysis as sq_analysis
+from pipeline.__main__ import main as dispatch
+from pipeline.squeal import bench as sq_bench
+from pipeline.squeal import fig13_velocity, fig14a_spectrum
+from pipeline.squeal import inputs as sq_inputs
+from pipeline.squeal import integrator as sq_integ
+from pipeline.squeal import linear as sq_linear
+from pipeline.squeal import model as sq_model
+from pipeline.squeal import run as sq_run
+from pipeline.squeal import sensitivity as sq_sens
 from pipeline.core.errors import ParameterError
 
 # --- fixtures ----------------------------------------------------------------------
@@ -78,15 +87,15 @@ def files(tmp_path_factory):
 
 def table1_params(case=None):
     """Table 1's parameters with the synthetic wheel's contact point."""
-    return squeal.with_contact_point(squeal.load_params(squeal.PARAMS, case), modes_dict())
+    return sq_inputs.with_contact_point(sq_inputs.load_params(sq_inputs.PARAMS, case), modes_dict())
 
 
 def table1():
-    return squeal.contact_from_params(table1_params())
+    return sq_inputs.contact_from_params(table1_params())
 
 
 def one_mode_model(f_hz, zeta, phi2, phi3=0.0, track=None):
-    w = squeal.Wheel(
+    w = sq_model.Wheel(
         f_hz=np.array([f_hz]),
         zeta=np.array([zeta]),
         phi=np.array([[phi2, phi3]]),
@@ -94,7 +103,7 @@ def one_mode_model(f_hz, zeta, phi2, phi3=0.0, track=None):
         index=np.array([0]),
         n_file=1,
     )
-    return squeal.Model(w, track or squeal.Track.rigid(), table1())
+    return sq_model.Model(w, track or sq_model.Track.rigid(), table1())
 
 
 def closed_form_roots(model):
@@ -110,7 +119,7 @@ def closed_form_roots(model):
 
 
 def test_wheel_state_space_eq2_3():
-    m = squeal.load_wheel(modes_dict(), 3000.0)
+    m = sq_inputs.load_wheel(modes_dict(), 3000.0)
     assert "0_-1_rigid" not in m.labels and m.n == len(ROWS) - 1
     A, B, Cv, Cd = m.state_space()
     lam = np.sort_complex(np.linalg.eigvals(A))
@@ -126,12 +135,12 @@ def test_wheel_state_space_eq2_3():
 
 
 def test_diagonal_form_round_trip(files):
-    model, _, _ = squeal.build(files / "modes.npz", files / "statespace.npz", squeal.PARAMS)
-    dg = squeal.diagonalise(model)
-    rs = squeal.real_system(model)
+    model, _, _ = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS)
+    dg = sq_integ.diagonalise(model)
+    rs = sq_model.real_system(model)
     x = np.random.default_rng(1).normal(size=rs.A.shape[0])
-    z = squeal.x_to_z(dg, x)
-    np.testing.assert_allclose(squeal.z_to_x(dg, z, len(x)), x, atol=1e-12)
+    z = sq_integ.x_to_z(dg, x)
+    np.testing.assert_allclose(sq_integ.z_to_x(dg, z, len(x)), x, atol=1e-12)
     np.testing.assert_allclose((dg.Cz @ z).real, rs.C @ x, rtol=1e-10, atol=1e-12)
 
 
@@ -141,7 +150,7 @@ def test_diagonal_form_round_trip(files):
 @pytest.mark.parametrize("phi3", [0.0, 0.006])
 def test_one_mode_eigenvalue_closed_form(phi3):
     model = one_mode_model(400.0, 1e-3, 0.05, phi3)
-    lam = [e["sigma_per_s"] + 2j * np.pi * e["f_hz"] for e in squeal.stability(model)]
+    lam = [e["sigma_per_s"] + 2j * np.pi * e["f_hz"] for e in sq_linear.stability(model)]
     root = [r for r in closed_form_roots(model) if r.imag > 0][0]
     assert lam[0] == pytest.approx(root, rel=1e-9)
 
@@ -164,12 +173,12 @@ def test_one_mode_grows_exactly_when_theory_says_and_saturates():
         model = one_mode_model(400.0, zeta, phi2)
         sigma = -(2 * zeta * w + phi2**2 * c.slope_0 * c.N / c.law.V) / 2
         assert (sigma > 0) == grows
-        resp = squeal.simulate(model, 1.2 if grows else 0.2, dt, every, impulse=1e-6)
+        resp = sq_integ.simulate(model, 1.2 if grows else 0.2, dt, every, impulse=1e-6)
         if grows:
             # early growth at the closed-form rate (linear phase, band-passed envelope)
             q = resp.Y[:, 2] / phi2
             t_lin = resp.t[np.argmax(np.abs(resp.Y[:, 0]) > 0.01 * c.gamma0 * c.law.V)]
-            s_tr, _, _ = squeal.growth_rate(q, 1 / dt, 400.0, t_lin, 20 / (2 * np.pi * t_lin))
+            s_tr, _, _ = sq_analysis.growth_rate(q, 1 / dt, 400.0, t_lin, 20 / (2 * np.pi * t_lin))
             assert s_tr == pytest.approx(sigma, rel=0.03)
             # saturation: the last two 0.1 s windows have the same amplitude (limit cycle),
             # bounded by the steady sliding velocity scale γ2 V
@@ -185,7 +194,7 @@ def test_one_mode_grows_exactly_when_theory_says_and_saturates():
 
 def _energy(model, dg, resp, rs):
     """Mechanical energy of wheel modes, SDOF rails and the contact spring (J)."""
-    q, qd, _ = squeal.modal_histories(model, dg, resp)
+    q, qd, _ = sq_integ.modal_histories(model, dg, resp)
     w = np.zeros(model.wheel.n_file)
     w[model.wheel.index] = model.wheel.omega
     zeta = np.zeros(model.wheel.n_file)
@@ -205,9 +214,9 @@ def test_energy_bookkeeping_damped_run(friction):
     falling friction it may grow, by exactly the friction power −u2 Δv2.
     """
     rows = [r for r in ROWS if 0 < r[3] <= 1000.0]
-    wheel = squeal.load_wheel(modes_dict(rows), 1000.0)
+    wheel = sq_inputs.load_wheel(modes_dict(rows), 1000.0)
     tr = track_dict()
-    track = squeal.Track(
+    track = sq_model.Track(
         tr["A_lat"], tr["B_lat"], tr["C_lat"], tr["A_vert"], tr["B_vert"], tr["C_vert"]
     )
     c = table1()
@@ -215,22 +224,22 @@ def test_energy_bookkeeping_damped_run(friction):
         import dataclasses
 
         c = dataclasses.replace(c, law=dataclasses.replace(c.law, mu_stat=1e-12))
-    model = squeal.Model(wheel, track, c)
+    model = sq_model.Model(wheel, track, c)
     dt = 1 / 102400
-    dg = squeal.diagonalise(model)
+    dg = sq_integ.diagonalise(model)
     n = wheel.n
-    rs = squeal.real_system(model)
+    rs = sq_model.real_system(model)
     x0 = np.zeros(rs.A.shape[0])
     x0[:n] = 0.01 * wheel.phi[:, 0] / np.linalg.norm(wheel.phi[:, 0])  # wheel moving
     x0[2 * n] = 1e-6  # rail displaced
-    resp = squeal.simulate(model, 0.05, dt, 1, z0=squeal.x_to_z(dg, x0), dg=dg)
+    resp = sq_integ.simulate(model, 0.05, dt, 1, z0=sq_integ.x_to_z(dg, x0), dg=dg)
     Ew, Dw, q, _ = _energy(model, dg, resp, rs)
     (ml, kl, cl), (mv, kv, cv) = TRACK["lat"], TRACK["vert"]
     # rail displacements: integrate the rail velocities is unnecessary, the real states are
     # recovered from the complex ones at each stored sample (track blocks have full states)
     X = np.array(
         [
-            squeal.z_to_x(dg, np.concatenate([zw, zt]), rs.A.shape[0])
+            sq_integ.z_to_x(dg, np.concatenate([zw, zt]), rs.A.shape[0])
             for zw, zt in zip(resp.Zw, _track_states(model, dg, resp), strict=True)
         ]
     )
@@ -256,17 +265,17 @@ def _track_states(model, dg, resp):
 
 
 def test_production_agrees_with_solve_ivp(files):
-    model, p, _ = squeal.build(
-        files / "modes.npz", files / "statespace.npz", squeal.PARAMS, f_max_hz=1000.0
+    model, p, _ = sq_inputs.build(
+        files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, f_max_hz=1000.0
     )
-    dt, every = squeal.choose_step(squeal.top_frequency(model), 25600.0, 40.0)
-    dg = squeal.diagonalise(model)
-    rs = squeal.real_system(model)
+    dt, every = sq_integ.choose_step(sq_integ.top_frequency(model), 25600.0, 40.0)
+    dg = sq_integ.diagonalise(model)
+    rs = sq_model.real_system(model)
     x0 = np.zeros(rs.A.shape[0])
     x0[: model.wheel.n] = model.wheel.phi[:, 0] * 0.05  # 50 mN s tap: nonlinear at once
-    z0 = squeal.x_to_z(dg, x0)
-    prod = squeal.simulate(model, 0.02, dt, every, z0=z0, dg=dg)
-    ref, _ = squeal.simulate_reference(model, x0, 0.0, 0.02, prod.t)
+    z0 = sq_integ.x_to_z(dg, x0)
+    prod = sq_integ.simulate(model, 0.02, dt, every, z0=z0, dg=dg)
+    ref, _ = sq_bench.simulate_reference(model, x0, 0.0, 0.02, prod.t)
     err = np.linalg.norm(prod.Y[:, 2] - ref[:, 2]) / np.linalg.norm(ref[:, 2])
     assert err < 0.01
 
@@ -275,15 +284,15 @@ def test_production_agrees_with_solve_ivp(files):
 
 
 def test_linear_growth_matches_transient(files):
-    model, p, _ = squeal.build(
-        files / "modes.npz", files / "statespace.npz", squeal.PARAMS, f_max_hz=3000.0
+    model, p, _ = sq_inputs.build(
+        files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, f_max_hz=3000.0
     )
-    resp, dg, dt, every, fs = squeal.run_transient(model, p, t_end=0.6)
-    stab = squeal.stability(model)
+    resp, dg, dt, every, fs = sq_integ.run_transient(model, p, t_end=0.6)
+    stab = sq_linear.stability(model)
     unstable = [e for e in stab if e["sigma_per_s"] > 0]
     assert unstable, "the synthetic wheel must have unstable modes"
     assert all(e["mode"].endswith("_0") for e in unstable[:3])  # axial n = 0 modes
-    ana = squeal.analyse(model, resp, squeal.modal_histories(model, dg, resp)[0], stab, fs, dg)
+    ana = sq_analysis.analyse(model, resp, sq_integ.modal_histories(model, dg, resp)[0], stab, fs, dg)
     measured = [e for e in ana["unstable"] if np.isfinite(e["sigma_transient_per_s"])]
     assert measured
     assert len(measured) == len(ana["unstable"])
@@ -303,16 +312,20 @@ def test_stage_writes_contract_outputs(files, tmp_path):
     out = tmp_path / "squeal" / "baseline"
     damp = tmp_path / "damp.json"  # a JSON input is a result: it carries its provenance
     io.write_json(damp, {"zeta_added_2_0": 0.01, "scenario": "x"}, io.provenance())
-    squeal.main(
+    sq_run.run_scenario(
         files / "modes.npz",
         files / "statespace.npz",
-        squeal.PARAMS,
+        sq_inputs.PARAMS,
         out,
         added_damping=damp,
         f_max_hz=2000.0,
         t_end_s=0.05,
-        fig_dir=tmp_path / "fig",
     )
+    # the figures are their own actions, drawn from the run's files
+    fig13_velocity.figure(out / "response.npz", out / "linear.json",
+                          tmp_path / "fig" / "fig13_velocity_time.png")
+    fig14a_spectrum.figure(out / "response.npz", out / "linear.json",
+                           tmp_path / "fig" / "fig14a_velocity_spectrum.png")
     arr, prov = io.read_npz(out / "response.npz")
     k = len(arr["t_s"])
     assert arr["q"].shape == arr["qdot"].shape == arr["qddot"].shape == (k, len(ROWS))
@@ -343,20 +356,20 @@ def test_stage_writes_contract_outputs(files, tmp_path):
 
 
 def test_added_damping_parsing():
-    assert squeal.parse_added_damping({"zeta_added_2_0": 0.02, "note": "x"}) == {"2_0": 0.02}
-    assert squeal.parse_added_damping(
+    assert sq_inputs.parse_added_damping({"zeta_added_2_0": 0.02, "note": "x"}) == {"2_0": 0.02}
+    assert sq_inputs.parse_added_damping(
         {"zeta_added_case4_3_0": 0.03, "zeta_added_case1_3_0": 4e-5, "K2_2_0": 0.1}, case=4
     ) == {"3_0": 0.03}
     with pytest.raises(ParameterError):
-        squeal.parse_added_damping({"2_0": 1.5})
-    w = squeal.load_wheel(modes_dict(), 3000.0, {"3_0": 0.02})
+        sq_inputs.parse_added_damping({"2_0": 1.5})
+    w = sq_inputs.load_wheel(modes_dict(), 3000.0, {"3_0": 0.02})
     assert w.zeta[w.labels.index("3_0")] == pytest.approx(0.021)
     with pytest.raises(ParameterError, match="9_0"):
-        squeal.load_wheel(modes_dict(), 3000.0, {"9_0": 0.02})
+        sq_inputs.load_wheel(modes_dict(), 3000.0, {"9_0": 0.02})
 
 
 def _params_with(tmp_path, section, key, value):
-    text = squeal.PARAMS.read_text()
+    text = sq_inputs.PARAMS.read_text()
     import re
 
     text = re.sub(rf"(?m)^{key} = \S+", f"{key} = {value}", text)
@@ -379,14 +392,12 @@ def _params_with(tmp_path, section, key, value):
 def test_bad_parameters_one_line(tmp_path, files, capsys, key, value):
     bad = _params_with(tmp_path, None, key, value)
     with pytest.raises(ParameterError) as exc:
-        squeal.load_params(bad)
+        sq_inputs.load_params(bad)
     assert key in str(exc.value) and "\n" not in str(exc.value)
     out = tmp_path / "res" / "squeal" / "x"
-    from pipeline.core.cli import run
-
-    code = run(
-        squeal.cli,
-        ["run", "--modes", str(files / "modes.npz"), "--params", str(bad), "-o", str(out)],
+    code = dispatch(
+        ["squeal", "run", "--modes", str(files / "modes.npz"), "--params", str(bad),
+         "--out", str(out)],
     )
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.count("\n") == 0 and key in err
@@ -395,13 +406,13 @@ def test_bad_parameters_one_line(tmp_path, files, capsys, key, value):
 
 def test_bad_time_step():
     with pytest.raises(ParameterError, match="resolve"):
-        squeal.check_step(1e-4, 10000.0, 25600.0)
+        sq_integ.check_step(1e-4, 10000.0, 25600.0)
     with pytest.raises(ParameterError, match="divide"):
-        squeal.check_step(1 / 25600.0 / 7.5, 2000.0, 25600.0)
+        sq_integ.check_step(1 / 25600.0 / 7.5, 2000.0, 25600.0)
     with pytest.raises(ParameterError, match="positive"):
-        squeal.check_step(-1e-6, 2000.0, 25600.0)
-    assert squeal.check_step(1 / 204800, 10000.0, 25600.0) == 8
-    h, s = squeal.choose_step(10000.0, 25600.0, 20.0)
+        sq_integ.check_step(-1e-6, 2000.0, 25600.0)
+    assert sq_integ.check_step(1 / 204800, 10000.0, 25600.0) == 8
+    h, s = sq_integ.choose_step(10000.0, 25600.0, 20.0)
     assert s == 8 and h <= 1 / (20 * 10000.0)
 
 
@@ -409,9 +420,9 @@ def test_diverging_run_stops_with_diagnostic(tmp_path, files, monkeypatch):
     """A vertical wheel mode with negative damping: the one-sided Hertz contact cannot
     limit it (friction only acts laterally), so the run must stop, writing nothing."""
     model = one_mode_model(400.0, -0.05, 0.002, 0.05)
-    with pytest.raises(squeal.DivergenceError, match="diverged at t ="):
-        squeal.simulate(model, 1.0, 1 / 25600, 1, impulse=1e-2)
-    real = squeal.load_wheel
+    with pytest.raises(sq_integ.DivergenceError, match="diverged at t ="):
+        sq_integ.simulate(model, 1.0, 1 / 25600, 1, impulse=1e-2)
+    real = sq_inputs.load_wheel
 
     def negative(*a, **k):
         w = real(*a, **k)
@@ -420,13 +431,13 @@ def test_diverging_run_stops_with_diagnostic(tmp_path, files, monkeypatch):
         w.phi[:, 1] = 0.05
         return w
 
-    monkeypatch.setattr(squeal, "load_wheel", negative)
+    monkeypatch.setattr(sq_inputs, "load_wheel", negative)
     out = tmp_path / "squeal" / "runaway"
-    with pytest.raises(squeal.DivergenceError):
-        squeal.main(
+    with pytest.raises(sq_integ.DivergenceError):
+        sq_run.run_scenario(
             files / "modes.npz",
             files / "statespace.npz",
-            squeal.PARAMS,
+            sq_inputs.PARAMS,
             out,
             f_max_hz=1000.0,
             t_end_s=1.0,
@@ -441,26 +452,26 @@ def test_table1_linearisation_makes_axial_modes_unstable():
     assert c.slope_0 < 0
     light = one_mode_model(363.0, 0.001, 0.05, 0.008)
     heavy = one_mode_model(363.0, 0.2, 0.05, 0.008)
-    assert squeal.stability(light)[0]["sigma_per_s"] > 0
-    assert squeal.stability(heavy)[0]["sigma_per_s"] < 0
+    assert sq_linear.stability(light)[0]["sigma_per_s"] > 0
+    assert sq_linear.stability(heavy)[0]["sigma_per_s"] < 0
     assert ct.mu2_scalar(c.gamma0, c.law.V, c.law.mu_stat, c.law.K, c.law.c1, c.law.c2)[1] < 0
 
 
 def test_nonlinear_hertz_option_same_linearisation():
     """F3 = N (1 + Δy3/δ0)^1.5 has slope k_h at Δy3 = 0: same eigenvalues, and it runs."""
     lin = one_mode_model(400.0, 1e-3, 0.05, 0.006)
-    hz = squeal.Model(lin.wheel, lin.track, lin.contact, "hertz")
-    a, b = squeal.stability(lin)[0], squeal.stability(hz)[0]
+    hz = sq_model.Model(lin.wheel, lin.track, lin.contact, "hertz")
+    a, b = sq_linear.stability(lin)[0], sq_linear.stability(hz)[0]
     assert a["sigma_per_s"] == pytest.approx(b["sigma_per_s"], rel=1e-12)
-    r1 = squeal.simulate(lin, 0.05, 1 / 25600, 1, impulse=1e-4)
-    r2 = squeal.simulate(hz, 0.05, 1 / 25600, 1, impulse=1e-4)
+    r1 = sq_integ.simulate(lin, 0.05, 1 / 25600, 1, impulse=1e-4)
+    r2 = sq_integ.simulate(hz, 0.05, 1 / 25600, 1, impulse=1e-4)
     # tiny amplitudes: the two vertical laws agree to second order in Δy3/δ0
     np.testing.assert_allclose(r2.Y[:, 2], r1.Y[:, 2], rtol=0, atol=1e-3 * np.abs(r1.Y[:, 2]).max())
 
 
-# --- production mode filter and the sensitivity study (D2) ----------------------------
+# --- production mode filter and the sensitivity study --------------------------------
 
-#: free-wheelset rows shaped like engineer A's file: two (1,0) axle-bending modes
+#: free-wheelset rows shaped like the modal stage's file: two (1,0) axle-bending modes
 #: below 150 Hz, (0,0) at 221 Hz, an uncoupled sin twin (phi = 0) and a rigid mode
 LOW_ROWS = [
     (0, -1, "rigid", 0.0, 0.03, 0.0),
@@ -477,10 +488,10 @@ LOW_ROWS = [
 
 def test_production_mode_filter_keeps_every_excitable_mode_above_cutoff():
     """params/curving.toml's f_min drops exactly the coupled elastic modes below it."""
-    p = squeal.load_params()
+    p = sq_inputs.load_params()
     f_min, f_max = p["simulation.f_min_hz"], p["simulation.f_max_hz"]
     md = modes_dict(LOW_ROWS)
-    w = squeal.load_wheel(md, f_max, f_min_hz=f_min)
+    w = sq_inputs.load_wheel(md, f_max, f_min_hz=f_min)
     coupled = np.abs(md["phi_contact"]).max(axis=1) > 0
     elastic = md["family"] != "rigid"
     expect = np.flatnonzero(coupled & elastic & (md["f_hz"] >= f_min) & (md["f_hz"] <= f_max))
@@ -498,7 +509,7 @@ def test_production_cutoff_only_drops_low_axle_bending_modes_of_the_real_wheelse
     if not path.exists():
         pytest.skip("results/modal/modes.npz not built")
     md, _ = io.read_npz(path)
-    f_min = squeal.load_params()["simulation.f_min_hz"]
+    f_min = sq_inputs.load_params()["simulation.f_min_hz"]
     f, fam, m = md["f_hz"], md["family"].astype(str), md["m_nd"]
     coupled = np.abs(md["phi_contact"]).max(axis=1) > 1e-9 * np.abs(md["phi_contact"]).max()
     low = coupled & (fam != "rigid") & (f > 1.0) & (f < f_min)
@@ -516,26 +527,26 @@ def test_rail_friction_eigenvalues_closed_form():
     mr, k = 15.0, 5e7
     for r, unstable in ((0.5 * abs(c), True), (2.0 * abs(c), False)):
         A, B, C = sdof(mr, k, r)
-        tr = squeal.Track(A, B, C, A, B, C)
-        roots = squeal.rail_friction_eigenvalues(base, tr)
+        tr = sq_model.Track(A, B, C, A, B, C)
+        roots = sq_linear.rail_friction_eigenvalues(base, tr)
         assert bool(roots) == unstable
         if unstable:
             s = [x for x in np.roots([mr, r + c, k]) if x.imag >= 0][0]
             assert roots[0][1] == pytest.approx(s.real, rel=1e-9)
             assert roots[0][0] == pytest.approx(s.imag / (2 * np.pi), rel=1e-9)
-        Y = squeal.rail_mobility(tr, np.array([np.sqrt(k / mr) / (2 * np.pi)]))
+        Y = sq_linear.rail_mobility(tr, np.array([np.sqrt(k / mr) / (2 * np.pi)]))
         assert Y[0].real == pytest.approx(1 / r, rel=1e-9)  # at resonance Y = 1/r
 
 
 def test_sensitivity_writes_table(files, tmp_path):
     out = tmp_path / "sens.json"
-    squeal.sensitivity(
-        files / "modes.npz", files / "statespace.npz", squeal.PARAMS, out, t_end_s=0.02
+    sq_sens.sensitivity(
+        files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, out, t_end_s=0.02
     )
     res = json.loads(out.read_text())
     names = [r["variant"] for r in res["variants"]]
     assert "all_modes" in names and "fmin150_rigid_rail" in names
-    assert set(res["skipped"]) == {n for n in squeal.SENSITIVITY_VARIANTS if "eta" in n}
+    assert set(res["skipped"]) == {n for n in sq_sens.SENSITIVITY_VARIANTS if "eta" in n}
     rigid = next(r for r in res["variants"] if r["variant"] == "all_modes_rigid_rail")
     assert rigid["v_lat_rail_rms_m_per_s"] == 0.0 and rigid["wheel_to_rail_lateral_rms"] is None
 
@@ -543,12 +554,12 @@ def test_sensitivity_writes_table(files, tmp_path):
 def test_relaxed_stability_limits():
     """τ → 0 gives the instantaneous loop's roots; a long lag removes the friction's effect."""
     model = one_mode_model(400.0, 1e-3, 0.05, 0.006)
-    inst = squeal.stability(model)[0]
-    fast = squeal.relaxed_stability(model, 1e-9)
+    inst = sq_linear.stability(model)[0]
+    fast = sq_linear.relaxed_stability(model, 1e-9)
     assert fast[0][2] == pytest.approx(inst["sigma_per_s"], rel=1e-4)
     assert fast[0][1] == pytest.approx(inst["f_hz"], rel=1e-6)
     # ωτ ≫ 1: the lagged force is ~ δu2/(iωτ), a stiffness, not a negative damper
-    assert squeal.relaxed_stability(model, 1.0) == []
+    assert sq_linear.relaxed_stability(model, 1.0) == []
 
 
 def test_coupled_wheel_truncated_like_bare_wheel_below_f_min():
@@ -556,7 +567,7 @@ def test_coupled_wheel_truncated_like_bare_wheel_below_f_min():
     the same modes below f_min as the bare wheel: identical unstable eigenvalues."""
     rows = LOW_ROWS[1:]  # no rigid mode (a zero-frequency state has no placeholder here)
     md = modes_dict(rows)
-    full = squeal.Wheel(
+    full = sq_model.Wheel(
         f_hz=md["f_hz"],
         zeta=md["zeta"],
         phi=md["phi_contact"],
@@ -578,14 +589,14 @@ def test_coupled_wheel_truncated_like_bare_wheel_below_f_min():
         "B_qdd": md["phi_contact"],
     }
     f_min = 150.0
-    w_ss = squeal.load_wheel(md, 1e4, ss=ss, f_min_hz=f_min)
-    w_bare = squeal.load_wheel(md, 1e4, f_min_hz=f_min)
+    w_ss = sq_inputs.load_wheel(md, 1e4, ss=ss, f_min_hz=f_min)
+    w_bare = sq_inputs.load_wheel(md, 1e4, f_min_hz=f_min)
     assert w_ss.ss["A"].shape[0] == 2 * int(np.sum(md["f_hz"] >= f_min)) + 1
-    track = squeal.load_track(track_dict())
+    track = sq_inputs.load_track(track_dict())
     un = [
         sorted(
             (e["f_hz"], e["sigma_per_s"])
-            for e in squeal.stability(squeal.Model(w, track, table1()))
+            for e in sq_linear.stability(sq_model.Model(w, track, table1()))
             if e["sigma_per_s"] > 0
         )
         for w in (w_ss, w_bare)
@@ -598,8 +609,8 @@ def test_coupled_wheel_truncated_like_bare_wheel_below_f_min():
 
 
 def _synthetic(files):
-    return squeal.build(
-        files / "modes.npz", files / "statespace.npz", squeal.PARAMS, f_max_hz=3000.0
+    return sq_inputs.build(
+        files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, f_max_hz=3000.0
     )
 
 
@@ -607,8 +618,8 @@ def test_relaxation_off_is_the_paper_kernel_unchanged(files):
     """Default and τ = 0 run the paper's kernel; values pinned from the code before the option."""
     model, p, _ = _synthetic(files)
     p = {**p, "simulation.impulse_lat_Ns": 1e-9}  # the tap of the pinned run
-    resp, *_ = squeal.run_transient(model, p, t_end=0.08)
-    again, *_ = squeal.run_transient(model, p, t_end=0.08, tau_s=0.0)
+    resp, *_ = sq_integ.run_transient(model, p, t_end=0.08)
+    again, *_ = sq_integ.run_transient(model, p, t_end=0.08, tau_s=0.0)
     assert np.array_equal(resp.Y, again.Y) and np.array_equal(resp.U, again.U)
     assert resp.u_end is None
     # printed by the pre-relaxation commit (24a95c9) on this synthetic case, dt = 1/76800 s
@@ -621,14 +632,14 @@ def test_relaxation_off_is_the_paper_kernel_unchanged(files):
 def test_relaxation_length_to_zero_reproduces_instantaneous_law(files):
     """τ → 0: the relaxed transient converges to the paper's one, at first order in τ."""
     model, p, _ = _synthetic(files)
-    dt, every = squeal.choose_step(squeal.top_frequency(model), 25600.0, 20)
-    dg = squeal.diagonalise(model)
+    dt, every = sq_integ.choose_step(sq_integ.top_frequency(model), 25600.0, 20)
+    dg = sq_integ.diagonalise(model)
     imp = p["simulation.impulse_lat_Ns"]
-    ref = squeal.simulate(model, 0.15, dt, every, impulse=imp, dg=dg)  # through saturation
+    ref = sq_integ.simulate(model, 0.15, dt, every, impulse=imp, dg=dg)  # through saturation
     start = np.array([ref.U[0, 0], ref.U[0, 1], ref.U[0, 0]])  # same start as the paper's law
     err = []
     for tau in (1e-9, 1e-11):
-        r = squeal.simulate(model, 0.15, dt, every, impulse=imp, dg=dg, tau_s=tau, u_start=start)
+        r = sq_integ.simulate(model, 0.15, dt, every, impulse=imp, dg=dg, tau_s=tau, u_start=start)
         err.append(np.max(np.abs(r.Y[:, 2] - ref.Y[:, 2])) / np.max(np.abs(ref.Y[:, 2])))
     assert err[1] < 1e-5
     # the discrete force is a lag of ~τ: error ∝ τ (ratio 100 for τ ratio 100)
@@ -653,7 +664,7 @@ def test_relaxed_one_mode_closed_form():
         model = one_mode_model(f, zeta, phi2)
         roots = np.roots([tau, 1 + 2 * zeta * w * tau, 2 * zeta * w + w * w * tau - kappa, w * w])
         osc = roots[np.argmax(roots.imag)]
-        e = next(e for e in squeal.stability(model, tau) if e["f_hz"] > 0)
+        e = next(e for e in sq_linear.stability(model, tau) if e["f_hz"] > 0)
         assert e["sigma_per_s"] == pytest.approx(osc.real, rel=1e-6, abs=1e-6)
         assert e["f_hz"] == pytest.approx(osc.imag / (2 * np.pi), rel=1e-9)
         assert (e["sigma_per_s"] > 0) == grows
@@ -662,28 +673,28 @@ def test_relaxed_one_mode_closed_form():
     zeta = 0.2 * zeta_c
     roots = np.roots([tau, 1 + 2 * zeta * w * tau, 2 * zeta * w + w * w * tau - kappa, w * w])
     sigma = roots[np.argmax(roots.imag)].real
-    stab = squeal.stability(model, tau)
+    stab = sq_linear.stability(model, tau)
     dt = 1 / 25600
-    resp = squeal.simulate(model, 0.3, dt, 1, impulse=1e-6, tau_s=tau)
-    dg = squeal.diagonalise(model)
-    ana = squeal.analyse(model, resp, squeal.modal_histories(model, dg, resp)[0], stab, 1 / dt, dg)
+    resp = sq_integ.simulate(model, 0.3, dt, 1, impulse=1e-6, tau_s=tau)
+    dg = sq_integ.diagonalise(model)
+    ana = sq_analysis.analyse(model, resp, sq_integ.modal_histories(model, dg, resp)[0], stab, 1 / dt, dg)
     assert ana["unstable"][0]["sigma_transient_per_s"] == pytest.approx(sigma, rel=0.02)
     # and decays at 1.5 ζ_c
     model = one_mode_model(f, 1.5 * zeta_c, phi2)
-    resp = squeal.simulate(model, 0.2, dt, 1, impulse=1e-6, tau_s=tau)
+    resp = sq_integ.simulate(model, 0.2, dt, 1, impulse=1e-6, tau_s=tau)
     assert _envelope_ratio(resp, 0.0, 0.05, 0.15, 0.2) < 1.0
 
 
 def test_relaxed_linear_growth_matches_relaxed_transient(files):
     """Issue #5 item 4 with relaxation (L = a): eigenvalues of [x, u2] vs early transient growth."""
     model, p, _ = _synthetic(files)
-    tau = squeal.relaxation_time(model, 1.0)
-    stab = squeal.stability(model, tau)
-    inst = [e for e in squeal.stability(model) if e["sigma_per_s"] > 0]
+    tau = sq_model.relaxation_time(model, 1.0)
+    stab = sq_linear.stability(model, tau)
+    inst = [e for e in sq_linear.stability(model) if e["sigma_per_s"] > 0]
     unstable = [e for e in stab if e["sigma_per_s"] > 0]
     assert unstable and unstable[0]["sigma_per_s"] < 0.8 * inst[0]["sigma_per_s"]
-    resp, dg, dt, every, fs = squeal.run_transient(model, p, t_end=0.6, tau_s=tau)
-    ana = squeal.analyse(model, resp, squeal.modal_histories(model, dg, resp)[0], stab, fs, dg)
+    resp, dg, dt, every, fs = sq_integ.run_transient(model, p, t_end=0.6, tau_s=tau)
+    ana = sq_analysis.analyse(model, resp, sq_integ.modal_histories(model, dg, resp)[0], stab, fs, dg)
     assert len(ana["unstable"]) == len(unstable)
     for e in ana["unstable"]:
         assert e["sigma_transient_per_s"] == pytest.approx(e["sigma_per_s"], rel=0.10)
@@ -696,14 +707,14 @@ def test_relaxed_rail_alone_nyquist():
     """Rail (mass-spring-damper) under the relaxed friction: root of (1 + iωτ) + c Y(iω) = 0."""
     model = one_mode_model(400.0, 1e-3, 0.05)
     A, B, C = sdof(*TRACK["lat"])
-    track = squeal.Track(A, B, C, *sdof(*TRACK["vert"]))
+    track = sq_model.Track(A, B, C, *sdof(*TRACK["vert"]))
     c = model.contact.slope_0 * model.N / model.contact.law.V
     m, k, d = TRACK["lat"]
     for tau in (0.0, 1e-4):
         # (τs + 1)(m s² + d s + k) + c s = 0 with Δv2 = −v_rail (wheel held still)
         r = np.roots([tau * m, m + tau * d, d + tau * k + c, k]) if tau else np.roots([m, d + c, k])
         want = sorted((float(x.imag / (2 * np.pi)), float(x.real)) for x in r if x.real > 0)
-        got = squeal.rail_friction_eigenvalues(model, track, tau_s=tau)
+        got = sq_linear.rail_friction_eigenvalues(model, track, tau_s=tau)
         want = [x for x in want if x[0] >= 0]
         assert want  # |c| exceeds the rail's damping d: unstable
         assert len(got) == len(want)
@@ -713,10 +724,10 @@ def test_relaxed_rail_alone_nyquist():
 
 def test_relaxation_option_stage_and_bad_input(files, tmp_path):
     out = tmp_path / "squeal" / "relaxed"
-    squeal.main(
+    sq_run.run_scenario(
         files / "modes.npz",
         files / "statespace.npz",
-        squeal.PARAMS,
+        sq_inputs.PARAMS,
         out,
         f_max_hz=3000.0,
         t_end_s=0.05,
@@ -728,6 +739,6 @@ def test_relaxation_option_stage_and_bad_input(files, tmp_path):
     assert s["creep_relaxation_time_s"] == pytest.approx(2 * c.hertz.a / c.law.V)
     model, _, _ = _synthetic(files)
     with pytest.raises(ParameterError, match="relaxation length"):
-        squeal.relaxation_time(model, -1.0)
+        sq_model.relaxation_time(model, -1.0)
     with pytest.raises(ParameterError, match="relaxation time"):
-        squeal.simulate(model, 0.01, 1e-5, 1, impulse=1e-6, tau_s=float("nan"))
+        sq_integ.simulate(model, 0.01, 1e-5, 1, impulse=1e-6, tau_s=float("nan"))

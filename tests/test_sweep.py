@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.squeal import sweep
+from pipeline.squeal import fig23_detuning, sweep
 from pipeline.core.errors import ParameterError
 from pipeline.core.io import provenance, read_json, write_json, write_npz
 
 ROOT = Path(__file__).resolve().parents[1]
 CURVING = ROOT / "params" / "curving.toml"
-pytest.importorskip("pipeline.squeal.stage", reason="engineer D's squeal stage is absent")
+pytest.importorskip("pipeline.squeal.integrator", reason="the squeal integrator is absent")
 
 F = np.array([300.0, 363.0, 972.0])
 CS = 5e-9                      # F: clamped capacitance of the circuit
@@ -99,10 +99,11 @@ def test_detuning_the_inductance_costs_damping(case):
 
 
 def test_outputs_csv_json_and_figure(case, tmp_path):
-    out = sweep.main("detuning", case / "modes.npz", None, CURVING,
-                     [case / "base.json", case / "rl.json"], tmp_path / "d.csv",
-                     coupling=case / "coupling.npz", figure=tmp_path / "d.png", serial=True,
-                     detune_L=np.array([0.95, 1.0, 1.05]))
+    out = sweep.run_study("detuning", case / "modes.npz", None, CURVING,
+                          [case / "base.json", case / "rl.json"], tmp_path / "d.csv",
+                          coupling=case / "coupling.npz", serial=True,
+                          detune_L=np.array([0.95, 1.0, 1.05]))
+    fig23_detuning.figure(out, tmp_path / "d.png")  # Fig 23 is drawn from the CSV alone
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
     assert {r["metric"] for r in rows} >= {"sigma_max_per_s", "zeta_least_2_0", "squeal"}
     assert {r["scenario"] for r in rows} == {"rl"}          # the unshunted one is skipped

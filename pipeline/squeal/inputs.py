@@ -13,9 +13,9 @@ The contact's rolling radius has one home, the wheel geometry: the modal stage
 writes the contact point it used (``contact_ry``, r_c = r0 − conicity·x_c), and
 the Hertz contact takes its rolling-plane radius from there.
 
-**Reading Table 1.** Eq 7-9 with μ_stat = 0.398 give at Table 1's state a
+**Reading Table 1.** Eq 7-9 with Table 1's μ_stat give at Table 1's state a
 contact just below saturation with a falling slope dμ2/dγ < 0. Table 1's printed
-"dμ2/dλ2 = 11.7" is positive and matches no reading of eq 7-9; it is reported
+slope dμ2/dλ2 is positive and matches no reading of eq 7-9; it is reported
 beside ours (``friction_slope_table1``) and not used (an operating case may
 prescribe a slope instead, pipeline.squeal.operating_point). The sign of γ2 is
 taken as printed, in the frame of contracts.py. Eq 8's μ_stat formula is

@@ -14,7 +14,7 @@ acting on (Δv2, Δy3). Its eigenvalues λ = σ + iω decide the linear outcome:
 The map sweeps the friction slope dμ2/dγ at γ2 (pipeline.squeal.operating_point: each
 slope is reached within eq 7-9 by the creep reduction factor that gives it,
 so K, Γ2 and μ2(γ2) are those of one consistent law) across the range from
-eq 7-9's saturated value to beyond Table 1's printed +11.7, for each lateral
+eq 7-9's saturated value to beyond Table 1's printed (positive) slope, for each lateral
 rail model (head_roll, bending_only, rigid) and each shunt state (none; every
 scenario by the paper's method, i.e. added modal damping; every scenario with
 its circuits as states, pipeline.scenarios.coupled). Per point, of the oscillatory
