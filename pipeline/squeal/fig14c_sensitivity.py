@@ -1,9 +1,9 @@
 """Fig 14c: why the baseline squeals where it does, from ``results/squeal/sensitivity.json``.
 
-Left: |c| Re Y_rail against 1 (c = N dμ2/dγ / V, the friction's negative
+Top: |c| Re Y_rail against 1 (c = N dμ2/dγ / V, the friction's negative
 damping; Y_rail the rail's lateral point mobility) per rail loss factor, and
 |c| Re[Y/(1 + iωτ)] for the relaxed variants: above 1 the rail alone is
-unstable under the friction contact. Right: wheel and rail lateral r.m.s. in
+unstable under the friction contact. Bottom: wheel and rail lateral r.m.s. in
 the limit cycle per variant, labelled with the peak frequency and the wheel
 mode with most energy. Reads only the sensitivity table
 (pipeline.squeal.sensitivity); recomputes nothing.
@@ -39,8 +39,8 @@ def _criterion_panel(ax, res: dict) -> None:
     ax.axhline(1.0, color="k", ls="--", lw=0.8, label="threshold 1")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("|N dμ2/dγ / V| · Re Y_rail,lat (-)")
-    ax.set_title("rail under the friction contact (wheel held still):\n"
-                 "> 1: the friction's negative resistance exceeds the rail's", fontsize=8)
+    ax.set_title("rail under the friction contact, wheel held still (> 1: the friction's "
+                 "negative resistance exceeds the rail's)", fontsize=8)
     ax.grid(alpha=0.3, which="both")
     figures.legend_outside(ax, fontsize=7, frameon=False)
 
@@ -58,9 +58,11 @@ def _variant_panel(ax, res: dict) -> None:
         else:
             lab = f"{r['squeal_freq_hz']:.0f} Hz\n({r['dominant_mode_energy'].replace('_', ',')})"
         ax.text(i, 1.02 * max(r["v_lat_wheel_rms_m_per_s"], r["v_lat_rail_rms_m_per_s"]), lab,
-                ha="center", va="bottom", fontsize=5.5)
+                ha="center", va="bottom", fontsize=6)
     ax.set_xticks(x, [r["variant"] for r in rows], rotation=60, ha="right", fontsize=6.5)
     ax.set_ylabel("lateral velocity r.m.s., limit cycle (m/s)")
+    top = max(max(r["v_lat_wheel_rms_m_per_s"], r["v_lat_rail_rms_m_per_s"]) for r in rows)
+    ax.set_ylim(0, 1.2 * top if top > 0 else 1.0)  # room for the labels
     ax.set_title(f"per variant ({res['t_end_s']} s transients, relaxed: longer); label: peak "
                  "frequency,\nwheel mode with most energy (limit cycle = 2nd half)", fontsize=8)
     ax.grid(alpha=0.3, axis="y")
@@ -70,12 +72,12 @@ def _variant_panel(ax, res: dict) -> None:
 def figure(sensitivity_json: str | Path, path: str | Path) -> Path:
     """Draw Fig 14c from the sensitivity table."""
     res = read_json(sensitivity_json)
-    fig, ax = figures.new(1, 2, width="double", height_mm=120,
-                          gridspec_kw={"width_ratios": [1, 1.4]})
+    fig, ax = figures.new(2, 1, width="double", height_mm=220,
+                          gridspec_kw={"height_ratios": [1, 1.3]})
     _criterion_panel(ax[0], res)
     _variant_panel(ax[1], res)
-    figures.title(fig, "14c", "squeal sensitivity: the rail's friction criterion (left) and "
-                  "the limit cycle per model variant (right)")
+    figures.title(fig, "14c", "squeal sensitivity: the rail's friction criterion (top) and "
+                  "the limit cycle per model variant (bottom)")
     return figures.save(fig, path)
 
 

@@ -41,7 +41,7 @@ negative damping ratio); tests/test_limit_cycle.py checks V_a against the
 transient integrator (pipeline.squeal.integrator.simulate) over a range of ε.
 At Table 1's state c_eq rises from its negative value at V_a = 0 through 0 well
 before γ changes sign (the steep creep branch of eq 7, |Γ| < 3, is met on the
-negative swing), so every root lies on the falling branch.
+negative swing), so every root V_a lies below the amplitude where c_eq crosses 0.
 
 **Quadrature.** scipy.integrate.quad on [−π/2, π/2] split at the angles where
 γ = 0 and |Γ| = 3 (eq 7's saturation, f ∈ C² there; the γ = 0 kink of the odd
