@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from pipeline.squeal import contact as ct
 from pipeline.core import materials
 from pipeline.core.errors import ParameterError
+from pipeline.squeal import contact as ct
 
 STEEL = materials.Solid(E=200e9, nu=0.3, rho=7850.0)
 RAIL = materials.Solid(E=210e9, nu=0.3, rho=7850.0)

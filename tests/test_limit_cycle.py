@@ -10,11 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.squeal import limit_cycle as lc
+from pipeline.core.errors import ParameterError
 from pipeline.squeal import inputs as sq_inputs
 from pipeline.squeal import integrator as sq_integ
+from pipeline.squeal import limit_cycle as lc
 from pipeline.squeal import model as sq_model
-from pipeline.core.errors import ParameterError
 
 F_HZ, ZETA = 363.4, 1e-3  # the (2,0) mode of results/modal/modes.npz: frequency, eq 1 damping
 OMEGA = 2 * np.pi * F_HZ

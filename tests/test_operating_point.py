@@ -1,4 +1,4 @@
-"""The squeal operating point (pipeline.squeal.operating_point): friction slope, rail model, eq 1 reading.
+"""The squeal operating point (pipeline.squeal.operating_point): slope, rail model, eq 1 reading.
 
 Every choice is validated with a one-line error naming the key, reaches the
 contact law and the models exactly as the module card says, and is recorded in
@@ -10,10 +10,10 @@ import pytest
 from test_squeal import files, modes_dict, table1_params, track_dict  # noqa: F401  (fixtures)
 
 from pipeline.core import io
-from pipeline.squeal import inputs as sq_inputs
-from pipeline.squeal import run as sq_run
-from pipeline.squeal import operating_point as opmod
 from pipeline.core.errors import ParameterError, ResultError
+from pipeline.squeal import inputs as sq_inputs
+from pipeline.squeal import operating_point as opmod
+from pipeline.squeal import run as sq_run
 
 CASE_HEAD = '[case]\nname = "t"\nwhy = "test"\n[operating_point]\n'
 
@@ -124,7 +124,8 @@ def test_rail_models_pick_the_lateral_state_space():
 
 
 def test_loss_factor_reading_halves_eq1_damping(files, tmp_path):  # noqa: F811
-    zeta = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS)[0].wheel.zeta
+    model = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS)[0]
+    zeta = model.wheel.zeta
     case = case_file(tmp_path, 'wheel_damping = "loss_factor"\n')
     m, p, inputs = sq_inputs.build(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS,
                                 case_path=case)
@@ -204,7 +205,8 @@ def test_every_curving_key_the_schema_validates_is_read(files, tmp_path, monkeyp
     orig = sq_inputs.with_contact_point
     _Reads.seen = set()
     monkeypatch.setattr(sq_inputs, "with_contact_point", lambda *a, **k: _Reads(orig(*a, **k)))
-    sq_run.run_scenario(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, tmp_path / "run")
+    sq_run.run_scenario(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS,
+                        tmp_path / "run")
     unread = set(sq_inputs.SCHEMA) - _Reads.seen - REPORT_ONLY
     assert not unread, sorted(unread)
     for k in REPORT_ONLY:  # and the report does show it

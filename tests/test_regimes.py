@@ -10,13 +10,13 @@ import pytest
 from test_squeal import modes_dict, sdof, track_dict
 
 from pipeline.core import io
-from pipeline.squeal import regimes
 from pipeline.squeal import fig24_regimes as regimes_figure
 from pipeline.squeal import inputs as sq_inputs
 from pipeline.squeal import linear as sq_linear
 from pipeline.squeal import model as sq_model
-from pipeline.squeal import run as sq_run
 from pipeline.squeal import operating_point as opmod
+from pipeline.squeal import regimes
+from pipeline.squeal import run as sq_run
 
 CASE = '[case]\nname = "t"\nwhy = "test"\n[operating_point]\n'
 
@@ -81,7 +81,8 @@ def test_regimes_and_rail_margin(tree):
 def test_map_point_agrees_with_the_transient(tree, tmp_path):
     """The paper-like case (rigid rail, slope -2): the transient squeals at the map's root."""
     out = tmp_path / "run"
-    sq_run.run_scenario(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS, out, t_end_s=0.6,
+    sq_run.run_scenario(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS, out,
+                        t_end_s=0.6,
                 case_path=tree / "case.toml")
     s = io.read_json(out / "summary.json")
     vs, base = _variants(tree)
@@ -96,7 +97,8 @@ def test_map_point_agrees_with_the_transient(tree, tmp_path):
 
 def test_main_writes_the_contract_and_the_figure(tree, tmp_path):
     out = tmp_path / "regimes"
-    regimes.run_map(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS, tree / "case.toml",
+    regimes.run_map(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS,
+                    tree / "case.toml",
                  out, bench=tmp_path / "bench.json")
     m = io.read_json(out / "map.json")
     need = {"slope", "c_N_s_per_m", "rail_model", "shunt", "sigma_max_per_s", "f_fastest_hz",

@@ -1,4 +1,4 @@
-"""Transient squeal stage (pipeline.squeal: model, integrator, analysis, actions) on synthetic modal and track data.
+"""The squeal stage (pipeline.squeal: model, integrator, analysis, actions) on synthetic data.
 
 The fixtures follow pipeline/core/contracts.py exactly (modes.npz and statespace.npz
 layouts), so the same code paths run as on the modal and track stages' results.
@@ -10,11 +10,12 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.squeal import contact as ct
-from pipeline.core import io
-from pipeline.squeal import analysis as sq_analysis
 from pipeline.__main__ import main as dispatch
+from pipeline.core import io
+from pipeline.core.errors import ParameterError
+from pipeline.squeal import analysis as sq_analysis
 from pipeline.squeal import bench as sq_bench
+from pipeline.squeal import contact as ct
 from pipeline.squeal import fig13_velocity, fig14a_spectrum
 from pipeline.squeal import inputs as sq_inputs
 from pipeline.squeal import integrator as sq_integ
@@ -22,7 +23,6 @@ from pipeline.squeal import linear as sq_linear
 from pipeline.squeal import model as sq_model
 from pipeline.squeal import run as sq_run
 from pipeline.squeal import sensitivity as sq_sens
-from pipeline.core.errors import ParameterError
 
 # --- fixtures ----------------------------------------------------------------------
 
@@ -292,7 +292,8 @@ def test_linear_growth_matches_transient(files):
     unstable = [e for e in stab if e["sigma_per_s"] > 0]
     assert unstable, "the synthetic wheel must have unstable modes"
     assert all(e["mode"].endswith("_0") for e in unstable[:3])  # axial n = 0 modes
-    ana = sq_analysis.analyse(model, resp, sq_integ.modal_histories(model, dg, resp)[0], stab, fs, dg)
+    q = sq_integ.modal_histories(model, dg, resp)[0]
+    ana = sq_analysis.analyse(model, resp, q, stab, fs, dg)
     measured = [e for e in ana["unstable"] if np.isfinite(e["sigma_transient_per_s"])]
     assert measured
     assert len(measured) == len(ana["unstable"])
@@ -677,7 +678,8 @@ def test_relaxed_one_mode_closed_form():
     dt = 1 / 25600
     resp = sq_integ.simulate(model, 0.3, dt, 1, impulse=1e-6, tau_s=tau)
     dg = sq_integ.diagonalise(model)
-    ana = sq_analysis.analyse(model, resp, sq_integ.modal_histories(model, dg, resp)[0], stab, 1 / dt, dg)
+    q = sq_integ.modal_histories(model, dg, resp)[0]
+    ana = sq_analysis.analyse(model, resp, q, stab, 1 / dt, dg)
     assert ana["unstable"][0]["sigma_transient_per_s"] == pytest.approx(sigma, rel=0.02)
     # and decays at 1.5 ζ_c
     model = one_mode_model(f, 1.5 * zeta_c, phi2)
@@ -694,7 +696,8 @@ def test_relaxed_linear_growth_matches_relaxed_transient(files):
     unstable = [e for e in stab if e["sigma_per_s"] > 0]
     assert unstable and unstable[0]["sigma_per_s"] < 0.8 * inst[0]["sigma_per_s"]
     resp, dg, dt, every, fs = sq_integ.run_transient(model, p, t_end=0.6, tau_s=tau)
-    ana = sq_analysis.analyse(model, resp, sq_integ.modal_histories(model, dg, resp)[0], stab, fs, dg)
+    q = sq_integ.modal_histories(model, dg, resp)[0]
+    ana = sq_analysis.analyse(model, resp, q, stab, fs, dg)
     assert len(ana["unstable"]) == len(unstable)
     for e in ana["unstable"]:
         assert e["sigma_transient_per_s"] == pytest.approx(e["sigma_per_s"], rel=0.10)

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.squeal import fig23_detuning, sweep
 from pipeline.core.errors import ParameterError
 from pipeline.core.io import provenance, read_json, write_json, write_npz
+from pipeline.squeal import fig23_detuning, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 CURVING = ROOT / "params" / "curving.toml"

@@ -1,5 +1,7 @@
-"""The squeal stage: wheel/rail contact, the transient squeal model (paper Fig 4), its
-linear stability, the regime map and the parameter sweeps, and Figs 13, 14a, 14c, 22-24.
+"""The squeal stage: contact, transient squeal model, regimes, sweeps, Figs 13, 14a, 14c, 22-24.
+
+The wheel/rail contact, the transient squeal model (paper Fig 4), its linear
+stability, the regime map and the parameter sweeps.
 
 Modules by role: model and inputs (``contact``, ``operating_point``, ``model``,
 ``inputs``), solve (``kernel``, ``integrator``, ``linear``, ``limit_cycle``),

@@ -180,7 +180,8 @@ def _rate_and_peak_keys(ana: dict, unstable: list[dict]) -> dict:
     return s
 
 
-def _transient_rates(model: Model, stab: list[dict], q, X, t, t_lin: float, fs: float) -> list[dict]:
+def _transient_rates(model: Model, stab: list[dict], q, X, t, t_lin: float,
+                     fs: float) -> list[dict]:
     """Per unstable eigenvalue: its modal-filter rate and its band-passed envelope rate."""
     f_modes = model.wheel.f_hz
     rates = []

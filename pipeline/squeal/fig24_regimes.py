@@ -48,7 +48,6 @@ def _spans(x, regimes):
 
 def figure(map_json: str | Path, path: str | Path) -> Path:
     """Draw Fig 24 from the map file."""
-
     data = read_json(map_json)
     rows, marks = data["rows"], data["marks"]
     rails = [r for r in ("head_roll", "bending_only", "rigid") if any(

@@ -39,7 +39,6 @@ from pipeline.squeal import contact as ct
 from pipeline.squeal import operating_point as opmod
 from pipeline.squeal.model import Model, Track, Wheel, mode_label
 
-
 PARAMS = paths.PARAMS / "curving.toml"
 
 
@@ -346,7 +345,7 @@ def build(
 
 
 def read_added_damping(path: str | Path, case: int | None = None) -> dict[str, float]:
-    """Added modal damping per mode label from a scenario file (JSON, or TOML by suffix)."""
+    """Return the added modal damping per mode label of a scenario file (JSON or TOML)."""
     path = Path(path)
     tree = read_toml(path) if path.suffix == ".toml" else read_json(path)
     tree = {k: v for k, v in tree.items() if not str(k).startswith("_")}
@@ -354,7 +353,7 @@ def read_added_damping(path: str | Path, case: int | None = None) -> dict[str, f
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
-    """The input options every transient action shares: --modes, --track, --params."""
+    """Add the input options every transient action shares: --modes, --track, --params."""
     p.add_argument("--modes", required=True, help="results/modal/modes.npz")
     p.add_argument("--track", default=None, help="results/track/statespace.npz (omit: rigid rail)")
     p.add_argument("--params", default=str(PARAMS), help="params/curving.toml")

@@ -40,7 +40,6 @@ from pipeline.core.errors import ParameterError, PipelineError, ResultError
 from pipeline.squeal.kernel import INSTANTANEOUS, _loop, law_id
 from pipeline.squeal.model import Model, contact_forces, real_system
 
-
 #: a time step must give at least this many steps per period of the highest mode
 MIN_POINTS_PER_PERIOD = 10.0
 

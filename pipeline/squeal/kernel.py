@@ -35,7 +35,6 @@ import numpy as np
 
 from pipeline.squeal import contact as ct
 
-
 # numba-compiled at first call and cached on disk (pipeline/__pycache__)
 _mu2_nb = numba.njit(cache=True)(ct.mu2_scalar)
 

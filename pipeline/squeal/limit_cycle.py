@@ -64,8 +64,8 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from pipeline.squeal import contact as ct
 from pipeline.core.errors import ParameterError
+from pipeline.squeal import contact as ct
 
 #: below V_a = _LINEAR γ0 V, c_eq is its linear limit (the quadrature would lose digits to
 #: the cancellation μ2(γ0 + δ) − μ2(γ0); the neglected O(V_a²) term is ~1e-11 relative)

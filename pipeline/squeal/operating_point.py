@@ -67,9 +67,9 @@ from pathlib import Path
 
 from scipy.optimize import brentq, minimize_scalar
 
-from pipeline.squeal import contact as ct
 from pipeline.core.errors import ParameterError
 from pipeline.core.params import Spec, flatten, read_toml, validate
+from pipeline.squeal import contact as ct
 
 FRICTION_SLOPE = ("eq7-9", "creep_reduction", "prescribed")
 RAIL_MODELS = ("head_roll", "bending_only", "rigid")

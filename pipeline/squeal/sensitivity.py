@@ -207,7 +207,7 @@ def _relaxed_roots(base: Model, prod: Model) -> dict:
 
 
 def _mobility(tracks: dict, c: float) -> dict:
-    """The rail's lateral point mobility per loss factor and the bands where |c| Re Y > 1."""
+    """Return the rail's lateral point mobility per loss factor, bands where |c| Re Y > 1."""
     f = np.geomspace(50.0, 6000.0, 400)
     mob = {k: rail_mobility(t, f) for k, t in tracks.items()}
     res = {

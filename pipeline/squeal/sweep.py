@@ -84,7 +84,6 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
     reduction factor, found at Table 1's state, is held fixed over the sweep (a
     property of the surfaces), so the slope varies with γ2 and V as eq 7-9 say.
     """
-
     modes, _ = read_npz(modes_path)
     p = with_contact_point(load_params(curving_path, case_path), modes,
                                   str(modes_path))
@@ -275,7 +274,8 @@ def _axis(text: str) -> np.ndarray:
 
 
 def run_study(study, modes, track, params, scenario_jsons, output, coupling=None,
-              scheduler=None, serial=False, n_workers=2, free_wheel=None, case=None, **axes) -> Path:
+              scheduler=None, serial=False, n_workers=2, free_wheel=None, case=None,
+              **axes) -> Path:
     """Run one study and write its CSV and JSON (``case``: operating case file)."""
     ctx = context(modes, track, params, scenario_jsons, coupling, free_wheel, case)
     names = list(ctx["scenarios"])

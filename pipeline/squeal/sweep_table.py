@@ -42,7 +42,7 @@ def csv_text(results: list[dict]) -> str:
 
 
 def read_results(path: str | Path) -> list[dict]:
-    """The sweep's points back from its CSV: one dict per point (parameters and metrics)."""
+    """Return the sweep's points from its CSV: one dict per point (parameters, metrics)."""
     points: dict[int, dict] = {}
     with open(path, newline="") as fh:
         for row in csv.DictReader(fh):
