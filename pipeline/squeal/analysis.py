@@ -31,6 +31,7 @@ from pipeline.squeal import operating_point as opmod
 from pipeline.squeal.inputs import RADIUS_KEY, as_printed_contact, operating_point
 from pipeline.squeal.integrator import Diag, Response, diagonalise, real_states
 from pipeline.squeal.model import Model, real_system
+from pipeline.squeal.windows import limit_cycle_from
 
 
 def peak_frequency(x: np.ndarray, fs: float) -> float:
@@ -221,7 +222,7 @@ def _limit_cycle(model: Model, resp: Response, fs: float) -> dict:
     """Limit-cycle metrics of the second half of the record (module card)."""
     out: dict = {}
     t, v2w = resp.t, resp.Y[:, 2]
-    t_lc = t[-1] / 2
+    t_lc = limit_cycle_from(t)
     lc = t >= t_lc
     out["lc_from_s"] = float(t_lc)
     out["v_lat_wheel_rms_m_per_s"] = float(np.sqrt(np.mean((v2w[lc] - v2w[lc].mean()) ** 2)))

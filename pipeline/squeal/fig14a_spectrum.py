@@ -3,7 +3,7 @@
 Reads ``response.npz`` (``t_s``, ``v_wheel``) and ``linear.json`` (eigenvalues,
 retained wheel modes, store rate, case label) of a run (pipeline.squeal.run).
 The spectrum is the Hann amplitude spectrum of pipeline.core.signal over the
-second half of the record (the limit cycle, as in pipeline.squeal.analysis);
+limit-cycle window (pipeline.squeal.windows);
 marked: the axial (m,0) wheel modes (blue) and the unstable eigenvalues of the
 linearised system (red dashed).
 """
@@ -18,6 +18,7 @@ import numpy as np
 from pipeline.core import figures
 from pipeline.core.io import read_json, read_npz
 from pipeline.core.signal import amplitude_spectrum
+from pipeline.squeal.windows import limit_cycle_mask
 
 
 def figure(response: str | Path, linear: str | Path, path: str | Path) -> Path:
@@ -27,7 +28,7 @@ def figure(response: str | Path, linear: str | Path, path: str | Path) -> Path:
     fs, label = lin["store_rate_hz"], lin["case_label"]
     labels, f_modes = lin["wheel_modes"]["labels"], np.asarray(lin["wheel_modes"]["f_hz"])
     t, v2 = np.asarray(arr["t_s"]), np.asarray(arr["v_wheel"])[:, 0]
-    lc = t >= t[-1] / 2
+    lc = limit_cycle_mask(t)
     f, A = amplitude_spectrum(v2[lc], fs)
     T = t[lc][-1] - t[lc][0]
     fig, ax = figures.new(1, 1, width="double", height_mm=110)

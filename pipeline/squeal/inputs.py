@@ -198,6 +198,8 @@ def load_wheel(
 
     ``eq1_factor`` multiplies the file's eq 1 damping (1: η read as ζ; 0.5: η a loss
     factor, pipeline.squeal.operating_point); a coupled state space ``ss`` carries its own.
+    An ``ss`` with ``f_hz`` (the shunted wheel's frequencies) gives the retained modes
+    those frequencies, for their labels and the analysis' bandwidths.
     """
     f = np.asarray(modes["f_hz"], float)
     fam = np.asarray(modes["family"]).astype(str)
@@ -212,6 +214,7 @@ def load_wheel(
         )
     coupled = np.abs(phi_all).max(axis=1) > 1e-9 * np.abs(phi_all).max()
     keep = (f <= f_max_hz) & (f >= f_min_hz) & (fam != "rigid") & (f > 1.0) & coupled
+    f_ss = None if ss is None or "f_hz" not in ss else np.asarray(ss["f_hz"], float)
     if ss is not None:
         keep = np.ones(len(f), bool) if ss.get("index") is None else np.zeros(len(f), bool)
         if ss.get("index") is not None:
@@ -237,7 +240,8 @@ def load_wheel(
     if np.any(zeta >= 1) or np.any(zeta < 0):
         raise ParameterError("modal damping ratio outside [0, 1)")
     phi = np.asarray(modes["phi_contact"], float)[idx]
-    return Wheel(f_hz=f[idx], zeta=zeta, phi=phi, labels=labels, index=idx, n_file=len(f), ss=ss)
+    f_ret = f[idx] if f_ss is None else f_ss[idx]
+    return Wheel(f_hz=f_ret, zeta=zeta, phi=phi, labels=labels, index=idx, n_file=len(f), ss=ss)
 
 
 def truncate_ss(ss: dict, keep: np.ndarray) -> dict:
@@ -328,13 +332,11 @@ def build(
             raise ResultError(
                 f"{wheel_ss_path}: {n} modes, but {modes_path} has {len(modes['f_hz'])}"
             )
-        ss = {k: arr[k] for k in ("A", "B", "C_disp", "C_vel", "A_qdd", "B_qdd")}
+        ss = {k: arr[k] for k in ("A", "B", "C_disp", "C_vel", "A_qdd", "B_qdd", "f_hz")}
         inputs.append(wheel_ss_path)
     f_min = p["simulation.f_min_hz"] if f_min_hz is None else f_min_hz
     wheel = load_wheel(modes, f_max_hz or p["simulation.f_max_hz"], added, ss, f_min,
                        eq1_factor=op.eq1_factor)
-    if ss is not None:  # frequencies/phi of the shunted wheel for labels and bandwidths
-        wheel.f_hz = np.asarray(read_npz(wheel_ss_path)[0]["f_hz"], float)[wheel.index]
     if track_path is None:
         track = Track.rigid()
     else:

@@ -117,9 +117,7 @@ def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MOD
         if sc.get("wheel_ss") is not None and op.eq1_factor == 1.0:
             # (a coupled state space carries eq 1's damping as zeta: pipeline.scenarios.coupled)
             ss = sc["wheel_ss"]
-            w = load_wheel(modes, f_max, None, ss, f_min, op.eq1_factor)
-            w.f_hz = np.asarray(ss["f_hz"], float)[w.index]
-            wheels[f"{name}:coupled"] = w
+            wheels[f"{name}:coupled"] = load_wheel(modes, f_max, None, ss, f_min, op.eq1_factor)
     out = []
     for rail in rail_models:
         track = load_track(track_arrays, rail)

@@ -50,6 +50,7 @@ from pipeline.squeal.linear import (
     stability,
 )
 from pipeline.squeal.model import Model, Track, relaxation_time
+from pipeline.squeal.windows import limit_cycle_mask
 
 #: sensitivity variants: label -> settings (f_min_hz, rail loss-factor track key,
 #: flip = sign of γ2 reversed, law = vertical contact law, rigid rail, no_vert = φ3 = 0,
@@ -158,7 +159,7 @@ def _variant_row(name: str, v: dict, m: Model, p: dict, t_end_s: float) -> dict:
     resp, dg, dt, _, _ = run_transient(m, p, t_end=t_run, tau_s=tau)
     q, qd, _ = modal_histories(m, dg, resp)
     a = analyse(m, resp, q, stab, fs, dg)
-    lc = resp.t >= resp.t[-1] / 2
+    lc = limit_cycle_mask(resp.t)
     part = modal_participation(m, q, qd, lc)
     unst = [e for e in stab if e["sigma_per_s"] > 0]
     return {

@@ -132,8 +132,6 @@ def _model(ctx: dict, scenario: str, gamma2: float, speed: float, wheel_ss: dict
     f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
     added = None if wheel_ss is not None else _added(ctx["scenarios"][scenario])
     wheel = load_wheel(ctx["modes"], f_max, added, wheel_ss, f_min, op.eq1_factor)
-    if wheel_ss is not None:
-        wheel.f_hz = np.asarray(wheel_ss["f_hz"], float)[wheel.index]
     track = (Track.rigid() if ctx["track"] is None
              else load_track(ctx["track"], op.rail_model))
     return Model(wheel, track, contact, p["contact.vertical_law"])
