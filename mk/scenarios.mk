@@ -22,15 +22,12 @@ SC_FIG_NAMES := fig16_rl_single_mode_spl_velocity fig17_rl_single_mode_spectrum 
                 fig18_r_and_multimode_spl_velocity fig19_r_and_multimode_spectrum \
                 fig21_coupled_vs_added_damping
 
-# Upstream results and modules this file consumes (rules of the other stage files).
+# Upstream results and parameter files this file and the case templates consume (rules of the other stage files).
 MODES_NPZ     := $(R)/modal/modes.npz
 PIEZO_SUMM    := $(R)/piezo/summary.json
 COUPLING_NPZ  := $(R)/piezo/coupling.npz
 TRACK_SS      := $(R)/track/statespace.npz
 CURVING       := params/curving.toml
-ACOUSTIC_PAR  := params/acoustic.toml
-SQUEAL_MODS   := pipeline/squeal/stage.py pipeline/squeal/contact.py pipeline/squeal/operating_point.py
-ACOUSTIC_MODS := pipeline/acoustic/stage.py pipeline/acoustic/bands.py
 
 # 1. resolve: per-circuit R, L (the piezo stage's shunt design) and this scenario's added
 #    damping for the paper's method (zeta_added_<m>_<n>, from the reduced piezo model with
@@ -39,9 +36,6 @@ $(R)/scenarios/%.json: params/scenarios/%.toml $(SRC.scenarios.resolve) | $(ENV)
 	$(PIPE) scenarios resolve --scenario $< \
 	  $(if $(filter $*,$(SHUNTED)),--piezo $(PIEZO_SUMM) --coupling $(COUPLING_NPZ)) --out $@
 $(SHUNTED:%=$(R)/scenarios/%.json): $(PIEZO_SUMM) $(COUPLING_NPZ)
-
-# a figure written by the recipe of another target: missing only if deleted by hand
-SIDE_OUTPUT = @test -f $@ || { echo "error: $@ is missing but $< is up to date; rm $< and rerun make" >&2; exit 1; }
 
 # 4. beyond the paper: wheel + circuits as one linear state space, no added damping
 FREE_WHEEL_NPZ := $(R)/modal/modes_free_wheel.npz
@@ -56,8 +50,6 @@ SWEEP_SCHEDULER ?=
 SWEEP_GAMMA ?= 2e-3:10e-3:9
 SWEEP_SPEED ?= 5:20:4
 SWEEP_FLAGS = $(if $(SWEEP_SCHEDULER),--scheduler $(SWEEP_SCHEDULER))
-SWEEP_MODS := pipeline/squeal/sweep.py pipeline/scenarios/coupled.py pipeline/report/stage.py pipeline/squeal/regimes.py \
-              $(SQUEAL_MODS)
 
 sweep: $(foreach c,$(R) $(R)/paper_case,$(c)/sweep/curving.csv $(c)/sweep/detuning.csv) ## parameter studies on Dask (both operating cases): squeal map over creepage x speed, +-5 % L detuning
 .PHONY: sweep

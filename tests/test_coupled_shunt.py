@@ -18,6 +18,7 @@ import scipy.linalg as sla
 from pipeline.core.errors import ParameterError
 from pipeline.scenarios import coupled as cs
 from pipeline.scenarios.write_coupled import write as write_coupled
+from pipeline.squeal.run import run_scenario
 
 M = np.diag([3.0, 2.0, 1.5])                      # kg
 KE = 1e6 * np.array([[3.0, -1.0, 0.0], [-1.0, 2.5, -1.5], [0.0, -1.5, 1.5]])   # N/m
@@ -151,7 +152,6 @@ def test_open_circuit_wheel_through_the_squeal_integrator(tmp_path):
     a modal model with Ω_D² = Ω_E² + Θ²/C; its damping term 2ζΩ_E q̇ is carried
     over by giving the bare model ζ Ω_E/Ω_D.
     """
-    squeal = pytest.importorskip("pipeline.squeal.stage", reason="the squeal stage is absent")
     from pipeline.core.io import provenance, read_npz, write_json, write_npz
 
     n, s = 3, 1
@@ -175,12 +175,12 @@ def test_open_circuit_wheel_through_the_squeal_integrator(tmp_path):
     ss = write_coupled(tmp_path / "modes.npz", tmp_path / "coupling.npz", tmp_path / "open.json",
                        tmp_path / "c" / "wheel_ss.npz", 1e4)
     params = Path(__file__).resolve().parents[1] / "params" / "curving.toml"
-    squeal.main(tmp_path / "modes.npz", None, params, tmp_path / "sq_c", wheel_ss=ss,
+    run_scenario(tmp_path / "modes.npz", None, params, tmp_path / "sq_c", wheel_ss=ss,
                 t_end_s=0.05)
     ratio = np.array([1.0, np.sqrt(1 + K2), 1.0])
     bare = {**modes, "f_hz": F * ratio, "zeta": modes["zeta"] / ratio}
     write_npz(tmp_path / "bare_open.npz", bare, provenance())
-    squeal.main(tmp_path / "bare_open.npz", None, params, tmp_path / "sq_b", t_end_s=0.05)
+    run_scenario(tmp_path / "bare_open.npz", None, params, tmp_path / "sq_b", t_end_s=0.05)
     a, _ = read_npz(tmp_path / "sq_c" / "response.npz")
     b, _ = read_npz(tmp_path / "sq_b" / "response.npz")
     for key in ("v_wheel", "qddot", "F"):

@@ -5,8 +5,8 @@ tmp_path (so that an input can be broken without touching the repository), with
 ``R=<tmp>/results``: first a good build, then the failure, then the check that
 every output is byte-identical to the good build and that ``make -q`` tells the
 truth (the group is out of date, so the next ``make`` reruns it).
-Groups: the track stage (real inputs, 3 outputs + 2 figures) and the squeal
-baseline (synthetic modal and track files, 4 outputs + 2 figures, the largest
+Groups: the track stage (real inputs, 4 outputs) and the squeal
+baseline (synthetic modal and track files, 4 outputs, the largest
 grouped rule that runs in seconds).
 """
 
@@ -115,14 +115,14 @@ def _edit(path: Path, old: str, new: str):
 
 def test_track_group_survives_bad_input_truncation_and_ctrl_c(tree):
     r = tree.parent / "results"
-    outs = [r / "track" / f for f in ("statespace.npz", "receptance.npz", "summary.json")]
-    outs += [r / "figures" / f for f in ("fig01_rail_section.png", "fig11_track_mobility.png")]
+    outs = [r / "track" / f for f in ("statespace.npz", "receptance.npz", "section.npz",
+                                      "summary.json")]
     toml = tree / "params" / "track.toml"
 
     def slower():  # a valid edit (a comment) that reruns the stage
         _edit(toml, "sleeper_spacing_m = 0.6", "# edited\nsleeper_spacing_m = 0.6")
 
-    _trials(tree, str(r / "track" / "summary.json"), outs, "pipeline.track.stage",
+    _trials(tree, str(r / "track" / "summary.json"), outs, "pipeline track run",
             lambda: _edit(toml, "sleeper_spacing_m = 0.6", "sleeper_spacing_m = -0.6"), slower)
 
 
@@ -134,14 +134,12 @@ def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     base = r / "squeal" / "baseline"
     outs = [base / f for f in ("response.npz", "summary.json", "linear.json")]
     outs += [r / "squeal" / "summary.json"]
-    outs += [r / "figures" / f for f in ("fig13_velocity_time_as_printed.png",
-                                         "fig14a_velocity_spectrum_as_printed.png")]
     curving = tree / "params" / "curving.toml"
 
     def longer():  # a valid edit: a longer record, so that Ctrl-C lands mid-run
         _edit(curving, "t_end_s = 0.8 ", "t_end_s = 6.0 ")
 
-    _trials(tree, str(r / "squeal" / "summary.json"), outs, "pipeline.squeal.stage",
+    _trials(tree, str(r / "squeal" / "summary.json"), outs, "pipeline squeal run",
             lambda: _edit(curving, 'rail_model = "head_roll"', 'rail_model = "soft"'), longer,
             extra=old)
     # a truncated upstream result: refused with the one-line message, nothing rewritten

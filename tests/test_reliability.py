@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from pipeline.core import io
-from pipeline.core.cli import run
+from pipeline.__main__ import main as pipeline_main
 from pipeline.core.errors import ResultError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -129,13 +129,12 @@ def test_corrupted_upstream_result_is_reported_not_used(tmp_path):
     again = _make(r, "-W", "params/scenarios/case4_rl_multi.toml", str(target))
     assert again.returncode != 0 and "checksum mismatch" in again.stderr
     # the CLI itself: one-line error, exit 2, nothing written
-    from pipeline.scenarios import coupled as coupled_shunt
-
     cpl = r / "piezo" / "coupling.npz"
     cpl.write_bytes(cpl.read_bytes()[:200])
     dest = tmp_path / "ss" / "wheel_ss.npz"
-    assert run(coupled_shunt.cli, [str(r / "modal/modes.npz"), str(cpl), str(target),
-                                   "-o", str(dest)]) == 2
+    assert pipeline_main(["scenarios", "coupled", "--modes", str(r / "modal/modes.npz"),
+                          "--coupling", str(cpl), "--resolved", str(target),
+                          "--out", str(dest)]) == 2
     assert not dest.exists()
 
 

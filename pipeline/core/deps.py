@@ -4,7 +4,8 @@ For every action of every stage (the ACTIONS table of ``pipeline/<stage>/cli.py`
 this writes the Make variable ``SRC.<stage>.<action>``: the source files that
 action runs, i.e. the dispatcher, the stage's cli.py, the action module and
 everything they import from ``pipeline`` and ``geometry``, transitively
-(package ``__init__.py`` files included). Stage rules list ``$(SRC.<stage>.<action>)``
+(package ``__init__.py`` files included), and the data files those modules
+declare they read (a module-level ``DATA_FILES``). Stage rules list ``$(SRC.<stage>.<action>)``
 as prerequisites, so editing a module reruns exactly the commands that import
 it: a figure module only its figure.
 
@@ -69,8 +70,20 @@ def imported(path: Path) -> set[str]:
     return out
 
 
+def data_files(path: Path) -> list[Path]:
+    """Return the data files a module declares it reads: its module-level literal
+    ``DATA_FILES = ("params/....toml", ...)`` (paths relative to the repository)."""
+    for node in ast.parse(path.read_text(), filename=str(path)).body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "DATA_FILES" for t in node.targets
+        ):
+            return [ROOT / f for f in ast.literal_eval(node.value)]
+    return []
+
+
 def closure(modules: list[str]) -> list[Path]:
-    """Return the files of ``modules`` and of everything they import, transitively."""
+    """Return the files of ``modules``, of everything they import, transitively, and the
+    data files those modules declare (``DATA_FILES``)."""
     todo, seen = list(modules), set()
     while todo:
         name = todo.pop()
@@ -83,7 +96,8 @@ def closure(modules: list[str]) -> list[Path]:
         if f is None:
             raise SystemExit(f"error: module {name} named in an ACTIONS table does not exist")
         todo += sorted(imported(f) - seen)
-    return sorted({module_file(n) for n in seen})
+    files = {module_file(n) for n in seen}
+    return sorted(files | {d for f in files for d in data_files(f)})
 
 
 def actions(stage: str) -> dict[str, tuple[str, str]]:

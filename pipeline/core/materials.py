@@ -16,6 +16,7 @@ from pipeline.core.paths import PARAMS
 from pipeline.core.params import Spec, flatten, read_toml, validate
 
 MATERIALS = PARAMS / "materials.toml"
+DATA_FILES = ("params/materials.toml",)  # read by every user of this module (Make prerequisite)
 
 _SOLID = {
     "E_Pa": Spec("Pa", 1e9, 1e12, "Young's modulus"),
