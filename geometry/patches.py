@@ -35,7 +35,7 @@ finest size.
 Physical groups (pipeline.core.contracts: the names are the contract): ``wheel``
 (volume), ``patch_kk_front``/``patch_kk_back`` (volumes), the electrodes
 above (surfaces), ``contact`` (point) and the wheel surfaces named by
-:func:`geometry.wheel.name_surfaces`.
+:func:`geometry.wheel_mesh.name_surfaces`.
 """
 
 from __future__ import annotations
@@ -45,8 +45,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import gmsh
 import numpy as np
+from scipy.spatial import cKDTree
 
+from geometry.wheel import contact_point, flat_faces
+from geometry.wheel_mesh import add_wheel_solid, gmsh_session, name_surfaces
 from pipeline.core.errors import ParameterError
 from pipeline.core.params import Spec
 from pipeline.core.params import load as load_params
@@ -135,8 +139,6 @@ def add_patches(patches: list[Patch]) -> dict[str, int]:
     Each is the (r, y) rectangle at θ = θ_c − Δθ/2 revolved by Δθ about the X2
     axis (a positive rotation about +X2 increases θ, since X = (r sin θ, y, r cos θ)).
     """
-    import gmsh
-
     occ = gmsh.model.occ
     tags = {}
     for p in patches:
@@ -164,8 +166,6 @@ def electrode_surfaces(patches: list[Patch], volumes: Mapping[str, int], tol: fl
     The ground electrode is the boundary face lying in the plane y = y_bond,
     the hot one in y = y_free (bounding boxes, after synchronisation).
     """
-    import gmsh
-
     out = {}
     for p in patches:
         bnd = gmsh.model.getBoundary([(3, volumes[p.name])], oriented=False)
@@ -231,7 +231,7 @@ def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=(),
     flange (the contact point's receptance), to the web size in the web, to the
     rim size within ``rim_zone`` of the flat rim faces (the rim under and around
     the patches, which carries the patches' strain), and the patch size inside
-    the patches. geometry/wheel.py's own sizing is not used: its curved-P2
+    the patches. geometry.wheel_mesh's own sizing is not used: its curved-P2
     safeguards (curvature sizing, flange cap) are not needed for straight
     elements and would make the mesh independent of the scale.
 
@@ -240,8 +240,6 @@ def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=(),
     the revolved arc): a fixed sample count would make the refined zones of
     the full ring coarser than those of a 2π/N sector, i.e. not one family.
     """
-    import gmsh
-
     h = sz["bulk"]
     f = gmsh.model.mesh.field
     fields = []
@@ -291,6 +289,91 @@ def _mesh_sizes(sz: Mapping[str, float], named, patch_vols, bond_edges=(),
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
 
 
+def _sector_wedge(occ, wvol: int, theta_c: float, n_side: int) -> tuple[int, float, float]:
+    """Cut the wheel volume to the sector θ_c ± π/N; return (volume, θ_0, α = 2π/N)."""
+    alpha = 2 * math.pi / n_side
+    th0 = theta_c - alpha / 2
+    c, s_ = math.cos(th0), math.sin(th0)
+    corners = ((0.01, -1.0), (2.0, -1.0), (2.0, 1.0), (0.01, 1.0))
+    pts = [occ.addPoint(r * s_, y, r * c) for r, y in corners]
+    lines = [occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]
+    rect = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+    wedge = [t for d, t in occ.revolve([(2, rect)], 0, 0, 0, 0, 1, 0, alpha) if d == 3]
+    cut, _ = occ.intersect([(3, wvol)], [(3, wedge[0])])
+    return [t for d, t in cut if d == 3][0], th0, alpha
+
+
+def _fragment(gmsh, wvol: int, vols: Mapping[str, int], tools) -> tuple[list[int], dict]:
+    """Fragment the wheel with the patches (shared nodes); return (wheel volume, patch volumes)."""
+    occ = gmsh.model.occ
+    occ.synchronize()
+    out, out_map = occ.fragment([(3, wvol)], tools)
+    occ.synchronize()
+    wheel_vol = [t for d, t in out_map[0] if d == 3]
+    new_vols = {}
+    for (name, _), mapped in zip(vols.items(), out_map[1:1 + len(vols)], strict=True):
+        vt = [t for d, t in mapped if d == 3]
+        if len(vt) != 1:
+            raise RuntimeError(f"{name}: fragment split the patch ({vt})")
+        new_vols[name] = vt[0]
+    if len(wheel_vol) != 1:
+        raise RuntimeError("fragment split the wheel volume")
+    return wheel_vol, new_vols
+
+
+def _add_groups(gmsh, wheel_vol, new_vols, electrodes, named) -> None:
+    """Physical groups: the wheel and patch volumes, the electrodes, the named wheel faces."""
+    gmsh.model.addPhysicalGroup(3, wheel_vol, name="wheel")
+    for name, v in new_vols.items():
+        gmsh.model.addPhysicalGroup(3, [v], name=name)
+    for name, s in electrodes.items():
+        gmsh.model.addPhysicalGroup(2, [s], name=name)
+    for name, ss in named.items():
+        if name is not None:
+            gmsh.model.addPhysicalGroup(2, sorted(set(ss)), name=name)
+
+
+def _periodic_cut(gmsh, wheel_bnd, th0: float, alpha: float) -> dict[str, list[int]]:
+    """Find the sector's two cut planes and make the slave plane's mesh the master's copy."""
+    cut_tags: dict[str, list[int]] = {}
+    for _, sf in wheel_bnd:
+        cm = gmsh.model.occ.getCenterOfMass(2, abs(sf))
+        th = math.atan2(cm[0], cm[2])
+        for which, tt in (("master", th0), ("slave", th0 + alpha)):
+            if abs(math.remainder(th - tt, 2 * math.pi)) < 1e-6:
+                cut_tags.setdefault(which, []).append(abs(sf))
+    if len(cut_tags.get("master", [])) != 1 or len(cut_tags.get("slave", [])) != 1:
+        raise RuntimeError(f"sector: cut planes not found ({cut_tags})")
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    rot = [ca, 0, sa, 0, 0, 1, 0, 0, -sa, 0, ca, 0, 0, 0, 0, 1]
+    gmsh.model.mesh.setPeriodic(2, cut_tags["slave"], cut_tags["master"], rot)
+    return cut_tags
+
+
+def _extract(gmsh, wheel_vol, new_vols, electrodes, cut_tags) -> tuple:
+    """Read the generated mesh: (p, tets, volumes, surfaces, cut nodes), gmsh node order."""
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[tags.astype(np.int64)] = np.arange(len(tags))
+    p = coords.reshape(-1, 3).T.copy()
+    tets, volumes, start = [], {}, 0
+    for name, vt in [("wheel", wheel_vol[0])] + list(new_vols.items()):
+        et, en = gmsh.model.mesh.getElementsByType(4, vt)
+        conn = index[en.astype(np.int64)].reshape(-1, 4)
+        tets.append(conn)
+        volumes[name] = np.arange(start, start + len(conn))
+        start += len(conn)
+    cut_nodes = {}
+    for which, tt in cut_tags.items():
+        nt, _, _ = gmsh.model.mesh.getNodes(2, tt[0], includeBoundary=True)
+        cut_nodes[which] = index[nt.astype(np.int64)]
+    surfaces = {}
+    for name, s in electrodes.items():
+        _, en = gmsh.model.mesh.getElementsByType(2, s)
+        surfaces[name] = index[en.astype(np.int64)].reshape(-1, 3).T
+    return p, tets, volumes, surfaces, cut_nodes
+
+
 def build(
     wheel_params: Mapping[str, Any],
     pz: Mapping[str, Any],
@@ -312,95 +395,37 @@ def build(
     name -> element index array, ``surfaces`` name -> (3, nf) triangles,
     ``contact`` (3,), ``patches`` (the layout), ``sizes`` (the element sizes, m).
     """
-    from geometry import wheel
-
-    patches = layout(pz, wheel.flat_faces(wheel_params))
+    patches = layout(pz, flat_faces(wheel_params))
     n_side = int(pz["patches.count_per_side"])
     if sector:
         patches = [p for p in patches if p.index == 0]
-    with wheel.gmsh_session(verbose, "wheel_patches") as gmsh:
-        w = wheel.add_wheel_solid(wheel_params)
+    with gmsh_session(verbose, "wheel_patches") as gmsh:
+        w = add_wheel_solid(wheel_params)
         occ = gmsh.model.occ
         wvol = w["volume"]
         if sector:
-            alpha = 2 * math.pi / n_side
-            th0 = patches[0].theta_c - alpha / 2
-            c, s_ = math.cos(th0), math.sin(th0)
-            corners = ((0.01, -1.0), (2.0, -1.0), (2.0, 1.0), (0.01, 1.0))
-            pts = [occ.addPoint(r * s_, y, r * c) for r, y in corners]
-            lines = [occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]
-            rect = occ.addPlaneSurface([occ.addCurveLoop(lines)])
-            wedge = [t for d, t in occ.revolve([(2, rect)], 0, 0, 0, 0, 1, 0, alpha) if d == 3]
-            cut, _ = occ.intersect([(3, wvol)], [(3, wedge[0])])
-            wvol = [t for d, t in cut if d == 3][0]
+            wvol, th0, alpha = _sector_wedge(occ, wvol, patches[0].theta_c, n_side)
         vols = add_patches(patches)
         tools = [(3, v) for v in vols.values()]
         if sector:  # the contact point (θ = 0) must be a node; the full ring has it on its seam
-            rc0, yc0 = wheel.contact_point(wheel_params)
+            rc0, yc0 = contact_point(wheel_params)
             tools.append((0, occ.addPoint(0.0, yc0, rc0)))
-        occ.synchronize()
-        out, out_map = occ.fragment([(3, wvol)], tools)
-        occ.synchronize()
-        wheel_vol = [t for d, t in out_map[0] if d == 3]
-        new_vols = {}
-        for (name, _), mapped in zip(vols.items(), out_map[1:1 + len(vols)], strict=True):
-            vt = [t for d, t in mapped if d == 3]
-            if len(vt) != 1:
-                raise RuntimeError(f"{name}: fragment split the patch ({vt})")
-            new_vols[name] = vt[0]
-        if len(wheel_vol) != 1:
-            raise RuntimeError("fragment split the wheel volume")
+        wheel_vol, new_vols = _fragment(gmsh, wvol, vols, tools)
         electrodes = electrode_surfaces(patches, new_vols)
         wheel_bnd = gmsh.model.getBoundary([(3, wheel_vol[0])], oriented=False)
-        named = wheel.name_surfaces(wheel_params, [(2, abs(s)) for _, s in wheel_bnd])
-        gmsh.model.addPhysicalGroup(3, wheel_vol, name="wheel")
-        for name, v in new_vols.items():
-            gmsh.model.addPhysicalGroup(3, [v], name=name)
-        for name, s in electrodes.items():
-            gmsh.model.addPhysicalGroup(2, [s], name=name)
-        for name, ss in named.items():
-            if name is not None:
-                gmsh.model.addPhysicalGroup(2, sorted(set(ss)), name=name)
+        named = name_surfaces(wheel_params, [(2, abs(s)) for _, s in wheel_bnd])
+        _add_groups(gmsh, wheel_vol, new_vols, electrodes, named)
         sizes = mesh_sizes(mesh_params, h_scale)
         bond_edges = sorted({abs(c) for name, sf in electrodes.items() if name.endswith("ground")
                              for _, c in gmsh.model.getBoundary([(2, sf)], oriented=False)})
-        r_max = float(np.max([p.r_out for p in patches] + [wheel.contact_point(wheel_params)[0]]))
+        r_max = float(np.max([p.r_out for p in patches] + [contact_point(wheel_params)[0]]))
         _mesh_sizes(sizes, named, list(new_vols.values()), bond_edges,
                     2 * math.pi / n_side if sector else 2 * math.pi, r_max + 0.05)
-        cut_tags = {}
-        if sector:
-            for _, sf in wheel_bnd:
-                cm = gmsh.model.occ.getCenterOfMass(2, abs(sf))
-                th = math.atan2(cm[0], cm[2])
-                for which, tt in (("master", th0), ("slave", th0 + alpha)):
-                    if abs(math.remainder(th - tt, 2 * math.pi)) < 1e-6:
-                        cut_tags.setdefault(which, []).append(abs(sf))
-            if len(cut_tags.get("master", [])) != 1 or len(cut_tags.get("slave", [])) != 1:
-                raise RuntimeError(f"sector: cut planes not found ({cut_tags})")
-            ca, sa = math.cos(alpha), math.sin(alpha)
-            rot = [ca, 0, sa, 0, 0, 1, 0, 0, -sa, 0, ca, 0, 0, 0, 0, 1]
-            gmsh.model.mesh.setPeriodic(2, cut_tags["slave"], cut_tags["master"], rot)
+        cut_tags = _periodic_cut(gmsh, wheel_bnd, th0, alpha) if sector else {}
         gmsh.model.mesh.generate(3)
-        tags, coords, _ = gmsh.model.mesh.getNodes()
-        index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
-        index[tags.astype(np.int64)] = np.arange(len(tags))
-        p = coords.reshape(-1, 3).T.copy()
-        tets, volumes, start = [], {}, 0
-        for name, vt in [("wheel", wheel_vol[0])] + list(new_vols.items()):
-            et, en = gmsh.model.mesh.getElementsByType(4, vt)
-            conn = index[en.astype(np.int64)].reshape(-1, 4)
-            tets.append(conn)
-            volumes[name] = np.arange(start, start + len(conn))
-            start += len(conn)
-        cut_nodes = {}
-        for which, tt in cut_tags.items():
-            nt, _, _ = gmsh.model.mesh.getNodes(2, tt[0], includeBoundary=True)
-            cut_nodes[which] = index[nt.astype(np.int64)]
-        surfaces = {}
-        for name, s in electrodes.items():
-            _, en = gmsh.model.mesh.getElementsByType(2, s)
-            surfaces[name] = index[en.astype(np.int64)].reshape(-1, 3).T
-        rc, yc = wheel.contact_point(wheel_params)
+        p, tets, volumes, surfaces, cut_nodes = _extract(gmsh, wheel_vol, new_vols, electrodes,
+                                                         cut_tags)
+        rc, yc = contact_point(wheel_params)
     t = np.concatenate(tets).T
     used = np.unique(t)
     remap = -np.ones(p.shape[1], dtype=np.int64)
@@ -426,8 +451,6 @@ def replicate_sector(geo: Mapping[str, Any], n: int) -> dict[str, Any]:
     sector mesh is periodic). Used to check the cyclic-symmetry reduction
     against the full model on the very same mesh.
     """
-    from scipy.spatial import cKDTree
-
     alpha = geo["sector_angle"]
     p0, t0 = geo["p"], geo["t"]
     n0 = p0.shape[1]

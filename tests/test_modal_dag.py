@@ -1,5 +1,6 @@
-"""The Make DAG (issue 2 item 9): a wheel parameter change rebuilds the mesh and the
-modal data and what depends on them, and nothing else (not the track).
+"""The Make DAG: a wheel parameter change rebuilds the mesh and the modal data and
+what depends on them, and nothing else (not the track); a code change reruns only the
+commands that import it.
 
 Cheap: the result tree is faked in a temporary directory with ``make -t`` (touch,
 no recipe runs; ``R`` and ``ENV`` are overridden on the command line), then
@@ -54,8 +55,8 @@ def tree(tmp_path):
 def test_geometry_change_rebuilds_mesh_and_modal(tree):
     p = _make(tree, "-n", "-W", "geometry/wheel.toml", _local(tree, MODAL))
     assert p.returncode == 0, p.stderr
-    assert "pipeline.modal.mesh" in p.stdout and "wheelset_section" in p.stdout
-    assert "pipeline.modal.axisym run" in p.stdout
+    assert "pipeline modal mesh " in p.stdout and "wheelset_section" in p.stdout
+    assert "pipeline modal run" in p.stdout
 
 
 def test_new_modes_redraw_the_figures(tree):
@@ -63,8 +64,8 @@ def test_new_modes_redraw_the_figures(tree):
     # other members, so the second link of the chain is asked separately)
     p = _make(tree, "-n", "-W", _local(tree, "results/modal/modes.npz"),
               *(_local(tree, f) for f in MODAL_FIGS))
-    assert "pipeline.modal.axisym figures" in p.stdout
-    assert "pipeline.modal.axisym run" not in p.stdout
+    assert "pipeline modal fig09" in p.stdout and "pipeline modal fig10" in p.stdout
+    assert "pipeline modal run" not in p.stdout
 
 
 def test_geometry_change_leaves_the_track_alone(tree):
@@ -72,11 +73,19 @@ def test_geometry_change_leaves_the_track_alone(tree):
         pytest.skip(f"{TRACK} has no rule yet (track stage not merged)")
     p = _make(tree, "-n", "-W", "geometry/wheel.toml", _local(tree, TRACK))
     assert p.returncode == 0, p.stderr
-    assert "pipeline.track.stage" not in p.stdout
-    assert "pipeline.modal.mesh" not in p.stdout
+    assert "pipeline track" not in p.stdout
+    assert "pipeline modal mesh" not in p.stdout
 
 
 def test_modal_code_change_rebuilds_modal_not_mesh(tree):
-    p = _make(tree, "-n", "-W", "pipeline/modal/axisym.py", _local(tree, MODAL))
-    assert "pipeline.modal.axisym run" in p.stdout
-    assert "pipeline.modal.mesh" not in p.stdout
+    p = _make(tree, "-n", "-W", "pipeline/modal/axisym_solve.py", _local(tree, MODAL))
+    assert "pipeline modal run" in p.stdout
+    assert "pipeline modal mesh" not in p.stdout
+
+
+def test_figure_code_change_redraws_only_its_figure(tree):
+    p = _make(tree, "-n", "-W", "pipeline/modal/fig09_axial_modes.py", _local(tree, MODAL),
+              *(_local(tree, f) for f in MODAL_FIGS))
+    assert "pipeline modal fig09" in p.stdout
+    assert "pipeline modal fig10" not in p.stdout
+    assert "pipeline modal run" not in p.stdout
