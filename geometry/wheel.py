@@ -45,7 +45,7 @@ boundary is ``axle_surface``; its curves on r = 0 are ``axis``. The axle is a
 stepped solid of revolution: journal (simplified cylinder, optional), wheel
 seat = hub bore, body between the hubs. All three share nodes on the bores.
 
-3D solid (``build_solid``): the section placed in the plane X1 = 0 of the
+3D solid (geometry.wheel_mesh.build_solid): the section placed in the plane X1 = 0 of the
 global frame (X1 longitudinal, X2 = y axial, X3 = r cos θ downward) and
 revolved by 2π about the X2 axis (OCC), so a section point (r, y) at angle θ
 is at X = (r sin θ, y, r cos θ). Surface groups carry the curve names above;

@@ -16,7 +16,7 @@ elements (gmsh ``SetOrder(2)``: the mid-edge nodes are placed on the CAD
 curves/surfaces). Where curving inverts an element (detJ <= 0 at a Gauss
 point or vertex), the curving displacement of its edge nodes is halved until
 it is valid (straightened after 10 halvings); the count is returned as
-``n_straightened`` (typically 0-10 elements in 3D, 0 in 2D). Files: MSH 4.1
+``n_straightened`` (a few elements in 3D at most). Files: MSH 4.1
 ASCII, only elements of physical groups saved, written atomically.
 
 API for other builders (geometry.patches)

@@ -3,17 +3,17 @@
 
 MESH_GEOM := geometry/wheel.toml
 
-$(R)/mesh/wheel_section.msh: $(MESH_GEOM) $(SRC.modal.mesh) | $(ENV) ## 2D meridional section of the free wheel (P2)
+$(R)/mesh/wheel_section.msh: $(MESH_GEOM) params/materials.toml $(SRC.modal.mesh) | $(ENV) ## 2D meridional section of the free wheel (P2)
 	$(PIPE) modal mesh --geometry $(MESH_GEOM) --kind section --out $@
 
-$(R)/mesh/wheelset_section.msh: $(MESH_GEOM) $(SRC.modal.mesh) | $(ENV) ## 2D section of the free wheelset (2 wheels + axle, P2)
+$(R)/mesh/wheelset_section.msh: $(MESH_GEOM) params/materials.toml $(SRC.modal.mesh) | $(ENV) ## 2D section of the free wheelset (2 wheels + axle, P2)
 	$(PIPE) modal mesh --geometry $(MESH_GEOM) --kind wheelset_section --out $@
 
-$(R)/mesh/wheel_solid.msh: $(MESH_GEOM) $(SRC.modal.mesh) | $(ENV) ## 3D free wheel (P2 tetrahedra)
+$(R)/mesh/wheel_solid.msh: $(MESH_GEOM) params/materials.toml $(SRC.modal.mesh) | $(ENV) ## 3D free wheel (P2 tetrahedra)
 	nice $(PIPE) modal mesh --geometry $(MESH_GEOM) --kind solid --out $@
 
 $(R)/mesh/summary.json: $(R)/mesh/wheel_section.msh $(R)/mesh/wheelset_section.msh \
-                        $(R)/mesh/wheel_solid.msh $(MESH_GEOM) $(SRC.modal.mesh-summary) | $(ENV) ## mesh sizes, section area, wheel volume and mass
+                        $(R)/mesh/wheel_solid.msh $(MESH_GEOM) params/materials.toml $(SRC.modal.mesh-summary) | $(ENV) ## mesh sizes, section area, wheel volume and mass
 	$(PIPE) modal mesh-summary --geometry $(MESH_GEOM) --out $@
 
 $(FIG)/fig00_wheel_section.png: $(MESH_GEOM) $(SRC.modal.fig00) | $(ENV) ## Fig 0: the wheel section with its named faces

@@ -23,7 +23,7 @@ $(MODAL3D_OUT) &: $(MODAL3D_IN) $(SRC.modal.solid3d) | $(ENV)
 	  --section $(R)/mesh/wheel_section.msh --out $(R)/modal/modes_3d.npz \
 	  --vtu $(R)/modal/modes_3d.vtu --json $(R)/modal/compare_axisym_3d.json
 
-modal3d: $(MODAL3D_OUT) ## 3D free/clamped wheel modes to 6 kHz, ParaView file, 3D-vs-axisymmetric table (minutes, ~10 GB)
+modal3d: $(MODAL3D_OUT) ## 3D free/clamped wheel modes to 6 kHz, ParaView file, 3D-vs-axisymmetric table (minutes, several GB of memory)
 .PHONY: modal3d
 
 # h- and p-refinement (P2, P1) of (2,0), (3,0), (4,0), (0,1), (1,1) of the free 3D wheel: the

@@ -6,13 +6,13 @@ Tolerances
   lines and arcs exactly and splines to O(h^3) per element; 1e-4 relative.
 * Pappus volume of the 2D section vs the volume integrated over the 3D P2
   tetrahedra (independent discretisation, coarse h = 0.05 m): curved P2
-  faces follow the CAD to O(h^3) (measured 2e-5), but the few elements whose
+  faces follow the CAD to O(h^3), but the few elements whose
   curving had to be relaxed (inverted otherwise) keep straight chords on
   concave fillets, which adds up to ~1e-4; 2e-4.
 * OCC's own volume of the revolved solid (BRepGProp with its default
   integration precision) is accurate only to ~3e-4; 1e-3.
-* mass of a 920 mm freight wheel: 300-400 kg (the range the issue states).
-  The one published figure the search tool found is a wheel maker's note that
+* mass of a 920 mm freight wheel: 300-400 kg (a plausibility range).
+  The one published figure found is a wheel maker's note that
   a single freight wheel of the 36-inch (914 mm) class weighs 800-900 lb,
   362-408 kg (https://ur.train-wheels.com/news-p19.html; AAR wheels, whose
   rims are heavier than UIC ones); no UIC 920 mm catalogue mass was found, so
@@ -29,9 +29,10 @@ import numpy as np
 import pytest
 
 from geometry import wheel as W
-from pipeline.modal import mesh as M
-from pipeline.core.cli import run
+from geometry import wheel_mesh as WM
+from pipeline.__main__ import main as pipeline_main
 from pipeline.core.errors import ParameterError
+from pipeline.modal import mesh as M
 
 GEOM = Path(W.GEOMETRY)
 H2D = 0.02     # coarse 2D bulk size for the tests (m)
@@ -46,26 +47,26 @@ def params():
 @pytest.fixture(scope="module")
 def section(params, tmp_path_factory):
     out = tmp_path_factory.mktemp("mesh") / "wheel_section.msh"
-    info = W.build_section(params, out, h=H2D)
+    info = WM.build_section(params, out, h=H2D)
     return out, info
 
 
 @pytest.fixture(scope="module")
 def wheelset(params, tmp_path_factory):
     out = tmp_path_factory.mktemp("mesh") / "wheelset_section.msh"
-    info = W.build_section(params, out, h=H2D, wheelset=True)
+    info = WM.build_section(params, out, h=H2D, wheelset=True)
     return out, info
 
 
 @pytest.fixture(scope="module")
 def solid3d(params, tmp_path_factory):
     out = tmp_path_factory.mktemp("mesh") / "wheel_solid.msh"
-    info = W.build_solid(params, out, h=H3D)
+    info = WM.build_solid(params, out, h=H3D)
     return out, info
 
 
 def _groups(path):
-    with W.gmsh_session(model="read") as gmsh:
+    with WM.gmsh_session(model="read") as gmsh:
         gmsh.merge(str(path))
         out = {}
         for dim, tag in gmsh.model.getPhysicalGroups():
@@ -115,7 +116,7 @@ def test_wheelset_groups_and_shared_bore(wheelset):
         assert g[name] == 1 and g[name + "_2"] == 1, name
     assert g["axle_surface"] == 1 and g["axis"] == 1 and g["contact"] == 0
     # conforming: the bore nodes are nodes of both the wheel's and the axle's triangles
-    with W.gmsh_session(model="read") as gmsh:
+    with WM.gmsh_session(model="read") as gmsh:
         gmsh.merge(str(out))
         tags = {gmsh.model.getPhysicalName(d, t): (d, t) for d, t in gmsh.model.getPhysicalGroups()}
         bore = set(gmsh.model.mesh.getNodesForPhysicalGroup(*tags["hub_bore"])[0])
@@ -130,7 +131,7 @@ def test_wheelset_groups_and_shared_bore(wheelset):
 def test_every_boundary_entity_is_named(request, which):
     """No unnamed boundary: the acoustic/modal stages refer to faces only by name."""
     path = request.getfixturevalue(which)[0]
-    with W.gmsh_session(model="read") as gmsh:
+    with WM.gmsh_session(model="read") as gmsh:
         gmsh.merge(str(path))
         dim = 3 if which == "solid3d" else 2
         for _, t in gmsh.model.getEntities(dim):
@@ -150,7 +151,7 @@ def test_contact_node(params, section, solid3d):
     assert yc == params["contact.x_c_m"]
     assert rc == pytest.approx(params["tread.rolling_radius_m"] - params["tread.conicity"] * yc)
     for path, expect in ((section[0], (rc, yc, 0.0)), (solid3d[0], (0.0, yc, rc))):
-        with W.gmsh_session(model="read") as gmsh:
+        with WM.gmsh_session(model="read") as gmsh:
             gmsh.merge(str(path))
             tags = {gmsh.model.getPhysicalName(d, t): (d, t)
                     for d, t in gmsh.model.getPhysicalGroups()}
@@ -162,20 +163,20 @@ def test_contact_node(params, section, solid3d):
 
 
 def test_sessions_nest(params):
-    with W.gmsh_session(model="outer") as gmsh:
+    with WM.gmsh_session(model="outer") as gmsh:
         gmsh.model.occ.addPoint(0, 0, 0)
         gmsh.model.occ.synchronize()
-        with W.gmsh_session(model="inner"):
-            W.add_wheel_solid(params)
+        with WM.gmsh_session(model="inner"):
+            WM.add_wheel_solid(params)
         assert gmsh.model.getCurrent() == "outer"
         assert len(gmsh.model.getEntities(0)) == 1
         assert gmsh.isInitialized()
 
 
 def test_name_surfaces_matches_construction(params):
-    with W.gmsh_session(model="names") as gmsh:
-        w = W.add_wheel_solid(params)
-        named = W.name_surfaces(params, gmsh.model.getEntities(2))
+    with WM.gmsh_session(model="names") as gmsh:
+        w = WM.add_wheel_solid(params)
+        named = WM.name_surfaces(params, gmsh.model.getEntities(2))
     assert None not in named
     assert ({k: sorted(v) for k, v in named.items()}
             == {k: sorted(v) for k, v in w["surfaces"].items()})
@@ -203,7 +204,7 @@ def test_variants_build_valid_meshes(tmp_path, edits):
     p = W.load_wheel(geo)
     for ws in (False, True):
         out = tmp_path / f"s{int(ws)}.msh"
-        info = W.build_section(p, out, h=0.03, wheelset=ws)
+        info = WM.build_section(p, out, h=0.03, wheelset=ws)
         m = M.measure_mesh(out, 2)
         assert m["min_detJ"] > 0
         if not ws:
@@ -249,8 +250,8 @@ def test_bad_geometry_one_line_error_nothing_written(tmp_path, capsys, key, valu
         W.load_wheel(bad)
     results = tmp_path / "results"
     results.mkdir()
-    rc = run(M.cli, ["--geometry", str(bad), "--kind", "section",
-                     "--out", str(results / "mesh" / "wheel_section.msh")])
+    rc = pipeline_main(["modal", "mesh", "--geometry", str(bad), "--kind", "section",
+                        "--out", str(results / "mesh" / "wheel_section.msh")])
     err = capsys.readouterr().err
     assert rc == 2
     assert err.count("\n") == 1 and err.startswith("error: ") and match in err
@@ -262,10 +263,10 @@ def test_stage_writes_mesh_record_summary_and_figure(tmp_path):
     geo = tmp_path / "wheel.toml"
     shutil.copy(GEOM, geo)
     for kind, name in (("section", "wheel_section"), ("wheelset_section", "wheelset_section")):
-        assert run(M.cli, ["--geometry", str(geo), "--kind", kind, "--h", "0.03",
-                           "--out", str(res / "mesh" / f"{name}.msh")]) == 0
-    assert run(M.cli, ["--geometry", str(geo), "--kind", "summary",
-                       "--out", str(res / "mesh" / "summary.json")]) == 0
+        assert pipeline_main(["modal", "mesh", "--geometry", str(geo), "--kind", kind,
+                              "--h", "0.03", "--out", str(res / "mesh" / f"{name}.msh")]) == 0
+    assert pipeline_main(["modal", "mesh-summary", "--geometry", str(geo),
+                          "--out", str(res / "mesh" / "summary.json")]) == 0
     from pipeline.core.io import read_json
 
     s = read_json(res / "mesh" / "summary.json")
@@ -275,7 +276,7 @@ def test_stage_writes_mesh_record_summary_and_figure(tmp_path):
     assert math.isfinite(s["section_area_m2"]) and "_provenance" in s
     assert not list((res / "mesh").glob(".*part*"))     # no temporary left behind
     fig = res / "figures" / "fig00_wheel_section.png"
-    assert run(M.cli, ["--geometry", str(geo), "--kind", "figure", "--out", str(fig)]) == 0
+    assert pipeline_main(["modal", "fig00", "--geometry", str(geo), "--out", str(fig)]) == 0
     assert fig.stat().st_size > 10_000
 
 
@@ -294,11 +295,10 @@ def test_make_rules_depend_on_the_geometry():
                 rules.setdefault(target.strip(), set()).update(prereqs.replace("|", " ").split())
     for name in ("wheel_section", "wheelset_section", "wheel_solid"):
         deps = rules[f"results/mesh/{name}.msh"]
-        assert {"geometry/wheel.toml", "geometry/wheel.py", "pipeline/modal/mesh.py",
-                "params/materials.toml"} <= deps
+        assert {"geometry/wheel.toml", "geometry/wheel.py", "geometry/wheel_mesh.py",
+                "pipeline/modal/mesh.py", "params/materials.toml"} <= deps
         assert f"results/mesh/{name}.msh" in rules["results/mesh/summary.json"]
     assert "geometry/wheel.toml" in rules["results/figures/fig00_wheel_section.png"]
-
 
 
 def test_coarse_axle_keeps_the_wheel_meshes_and_saves_elements(params, tmp_path):
@@ -319,8 +319,8 @@ def test_coarse_axle_keeps_the_wheel_meshes_and_saves_elements(params, tmp_path)
     fine = dict(params, **{"mesh.size_axle_m": None})
     coarse = dict(params, **{"mesh.size_axle_m": 4 * params["mesh.size_m"]})
     a, b = tmp_path / "a.msh", tmp_path / "b.msh"
-    W.build_section(fine, a, h=H2D, wheelset=True)
-    W.build_section(coarse, b, h=H2D, wheelset=True)
+    WM.build_section(fine, a, h=H2D, wheelset=True)
+    WM.build_section(coarse, b, h=H2D, wheelset=True)
     ca, cb = cells(a), cells(b)
     for name in ("wheel_1", "wheel_2"):
         key = lambda x: np.lexsort(np.round(x.reshape(len(x), -1), 9).T)  # noqa: E731

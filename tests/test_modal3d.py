@@ -1,4 +1,4 @@
-"""Tests of the 3D P2 modal model (pipeline.modal.solid3d) and the eigensolvers (pipeline.core.linalg).
+"""Tests of the 3D P2 modal model (pipeline.modal.solid_model, solid3d) and the eigensolvers.
 
 Closed forms used (free circular cylinder of radius a, length L, axis X2):
 
@@ -10,7 +10,7 @@ Closed forms used (free circular cylinder of radius a, length L, axis X2):
   for κa ≈ 0.3 the neglected terms are O((κa)⁴ν²) ≈ 1e-4.
 
 The meshes are coarse (a few thousand P2 tetrahedra): every tolerance below
-is the discretisation error measured at that size with a margin of about 3.
+is about three times the discretisation error at that size.
 """
 
 from __future__ import annotations
@@ -20,10 +20,13 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.core import linalg
-from pipeline.core import materials
-from pipeline.modal import solid3d as m3
+from pipeline.__main__ import main as pipeline_main
+from pipeline.core import linalg, materials
 from pipeline.core.errors import ParameterError, ResultError
+from pipeline.modal import harmonics as hm
+from pipeline.modal import solid3d as m3
+from pipeline.modal import solid3d_run as sr
+from pipeline.modal import solid_model as sm
 
 A_M, L_M = 0.05, 0.5  # cylinder radius and length (m)
 
@@ -98,9 +101,9 @@ def steel():
 def cyl(tmp_path_factory, steel):
     """The free cylinder: mesh, matrices and every mode below 6.5 kHz."""
     path = cylinder_mesh(tmp_path_factory.mktemp("cyl") / "cyl.msh")
-    s3 = m3.load_solid(path)
-    basis, K, M, _ = m3.assemble(s3.mesh, steel)
-    f, lam, phi, info = m3.solve_modes(K, M, 6500.0)
+    s3 = sm.load_solid(path)
+    basis, K, M, _ = sm.assemble(s3.mesh, steel)
+    f, lam, phi, info = sm.solve_modes(K, M, 6500.0)
     return {"s3": s3, "K": K, "M": M, "f": f, "lam": lam, "phi": phi, "info": info}
 
 
@@ -144,8 +147,8 @@ def test_torsion_and_longitudinal_modes_match_closed_forms(cyl, steel):
 
 def test_classification_labels_torsion_and_bending(cyl, steel):
     s3, phi, f = cyl["s3"], cyl["phi"], cyl["f"]
-    sampler = m3.section_sampler(s3.mesh, n_theta=24)
-    m_nd, n_nc, family, purity, _ = m3.classify_modes(sampler, phi, f, m_max=8)
+    sampler = hm.section_sampler(s3.mesh, n_theta=24)
+    m_nd, n_nc, family, purity, _ = hm.classify_modes(sampler, phi, f, m_max=8)
     f_t = 1 / (2 * L_M) * math.sqrt(steel.mu / steel.rho)
     i = int(np.argmin(np.abs(f - f_t)))
     assert (m_nd[i], family[i]) == (0, "circumferential") and purity[i] > 0.99
@@ -167,7 +170,7 @@ def test_pardiso_and_superlu_give_the_same_eigenvalues(cyl):
     a, b = out["pardiso"], out["superlu"]
     assert a.size == b.size
     el = a > 1.0
-    assert np.allclose(a[el], b[el], rtol=1e-10)  # measured 2e-13 (solve round-off)
+    assert np.allclose(a[el], b[el], rtol=1e-10)  # solve round-off
     assert np.abs(a[~el]).max() < 1e-6 * a[el].min() and np.abs(b[~el]).max() < 1e-6 * a[el].min()
 
 
@@ -181,8 +184,8 @@ def test_block_krylov_agrees_with_arpack(cyl):
 
 def test_block_assembly_equals_the_forms(cyl, steel):
     mesh = cyl["s3"].mesh
-    _, K1, M1, _ = m3.assemble(mesh, steel, method="forms")
-    _, K2, M2, _ = m3.assemble(mesh, steel, method="blocks")
+    _, K1, M1, _ = sm.assemble(mesh, steel, method="forms")
+    _, K2, M2, _ = sm.assemble(mesh, steel, method="blocks")
     assert abs(K1 - K2).max() <= 1e-12 * abs(K1).max()
     assert abs(M1 - M2).max() <= 1e-12 * abs(M1).max()
     # total mass: uᵀ M u for a unit rigid translation = ρ V (V of the curved P2 mesh)
@@ -198,9 +201,8 @@ def test_3d_and_axisymmetric_agree_and_converge_on_a_disc(tmp_path, steel):
 
     Tolerance: the section model (P2, h = 10 mm on a 50 mm thick disc) is
     converged to ~0.01 %; the 3D model with 1-2 P2 tetrahedra through the
-    thickness is stiff in bending, measured 2.3 % (h = 70 mm, 6k DOF) and
-    0.8 % (h = 40 mm, 16k DOF) at worst; we require < 3 % and < 1.5 %, a
-    decrease by at least 1/3, and that 3D is never below the section model
+    thickness is stiff in bending (h = 70 mm and 40 mm); we require < 3 % and
+    < 1.5 % at worst, a decrease by at least 1/3, and that 3D is never below the section model
     (both are conforming Ritz approximations of the same solid; the section
     model is the converged one, so the 3D error is from above).
     """
@@ -210,7 +212,7 @@ def test_3d_and_axisymmetric_agree_and_converge_on_a_disc(tmp_path, steel):
     ax = m3.axisym_reference(p2, steel, fmax)
     worst = []
     for p3 in (p3c, p3f):
-        c = m3.run_case(m3.load_solid(p3), steel, fmax * 1.05, m_max=8, n_theta=24)
+        c = m3.run_case(sm.load_solid(p3), steel, fmax * 1.05, m_max=8, n_theta=24)
         rec = m3.case_record(c, fmax, ax)
         assert rec["n_axisym_unmatched"] == 0 and rec["n_compared"] >= 5
         assert rec["n_rigid"] == 6 and rec["min_purity"] > 0.95
@@ -224,15 +226,14 @@ def test_3d_and_axisymmetric_agree_and_converge_on_a_disc(tmp_path, steel):
 def test_bad_inputs_give_one_line_errors_and_write_nothing(tmp_path, cyl):
     out = tmp_path / "results" / "modal"
     with pytest.raises(ResultError, match="missing"):
-        m3.main(tmp_path / "nope.msh", None, out / "modes_3d.npz")
+        sr.solve_and_compare(tmp_path / "nope.msh", None, out / "modes_3d.npz")
     with pytest.raises(ParameterError, match="fmax_hz"):
-        m3.main(cyl["s3"].path, None, out / "modes_3d.npz", fmax_hz=-5.0)
+        sr.solve_and_compare(cyl["s3"].path, None, out / "modes_3d.npz", fmax_hz=-5.0)
     with pytest.raises(ResultError, match="hub_bore"):
-        m3.main(cyl["s3"].path, None, out / "modes_3d.npz", clamped=True)
+        sr.solve_and_compare(cyl["s3"].path, None, out / "modes_3d.npz", clamped=True)
     assert not out.exists()
-    from pipeline.core.cli import run
-
-    assert run(m3.cli, ["--mesh", str(tmp_path / "nope.msh"), "--npz", str(out / "x.npz")]) == 2
+    assert pipeline_main(["modal", "solid3d", "--mesh", str(tmp_path / "nope.msh"),
+                          "--out", str(out / "x.npz")]) == 2
 
 
 def test_vtu_round_trip_and_npz_contract(tmp_path, cyl):
@@ -241,7 +242,7 @@ def test_vtu_round_trip_and_npz_contract(tmp_path, cyl):
 
     s3, phi, f = cyl["s3"], cyl["phi"][:, :8], cyl["f"][:8]
     labels = [f"m{i}" for i in range(8)]
-    path = m3.write_vtu(tmp_path / "modes.vtu", s3.mesh, phi, f, labels)
+    path = sr.write_vtu(tmp_path / "modes.vtu", s3.mesh, phi, f, labels)
     back = meshio.read(path)
     assert back.cells_dict["tetra10"].shape[1] == 10
     assert len(back.point_data) == 8
@@ -257,15 +258,15 @@ def test_p1_modes_lift_exactly_to_p2_and_sit_above_them(cyl, steel):
     """p-refinement on one straight mesh: a P1 field is exactly a P2 field, so the
     lifted P1 modes keep φᵀMφ = 1 and φᵀKφ = λ_P1 in the P2 matrices (to round-off);
     and P1 ⊂ P2 makes every P1 frequency an upper bound of the P2 one (min-max)."""
-    s1 = m3.load_solid(cyl["s3"].path, curved=False)
+    s1 = sm.load_solid(cyl["s3"].path, curved=False)
     c1 = m3.run_case(s1, steel, 6000.0, "free", m_max=4, n_theta=12, order=1,
                      keep_matrices=True)
-    _, K2, M2, _ = m3.assemble(s1.mesh, steel)
+    _, K2, M2, _ = sm.assemble(s1.mesh, steel)
     phi = c1["phi"]
     np.testing.assert_allclose(np.einsum("ij,ij->j", phi, M2 @ phi), 1.0, atol=1e-9)
     np.testing.assert_allclose(np.einsum("ij,ij->j", phi, K2 @ phi), c1["lam"],
                                rtol=1e-9, atol=1e-6 * c1["lam"].max())
-    f2, *_ = m3.solve_modes(K2, M2, 6000.0)
+    f2, *_ = sm.solve_modes(K2, M2, 6000.0)
     n = np.count_nonzero(c1["f_hz"] > 1.0)
     assert n >= 4
     assert np.all(np.sort(c1["f_hz"])[6:6 + n] > f2[6:6 + n] * (1 + 1e-6))

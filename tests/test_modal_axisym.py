@@ -1,4 +1,4 @@
-"""Axisymmetric Fourier-harmonic modal model: physics checks (pipeline.modal.axisym, forms).
+"""Axisymmetric Fourier-harmonic modal model: physics checks (pipeline.modal.axisym_*, forms).
 
 Closed forms used (each with its tolerance and why):
 
@@ -25,21 +25,27 @@ from scipy.optimize import brentq
 from scipy.special import iv, ivp, jv, jvp
 from skfem import Basis, ElementTriP2, ElementVector, MeshTri, asm
 
+from pipeline.__main__ import main as pipeline_main
 from pipeline.core import forms
-from pipeline.modal import axisym as modal
+from pipeline.modal import axisym_model as am
+from pipeline.modal import axisym_solve as asv
+from pipeline.modal import damping
+from pipeline.modal import run as modal_run
+from pipeline.modal.classify import F_RIGID_HZ, classify
+from pipeline.modal.richardson import richardson
 
 E, NU, RHO = 200e9, 0.3, 7850.0  # paper Table 2
 ROOT = Path(__file__).resolve().parent.parent
 G = E / (2 * (1 + NU))
 
 
-def _rect_section(r0, r1, y0, y1, nr, ny) -> modal.Section:
+def _rect_section(r0, r1, y0, y1, nr, ny) -> am.Section:
     mesh = MeshTri.init_tensor(np.linspace(r0, r1, nr + 1), np.linspace(y0, y1, ny + 1))
-    return modal.Section(mesh, {"wheel": np.arange(mesh.t.shape[1])}, {}, {})
+    return am.Section(mesh, {"wheel": np.arange(mesh.t.shape[1])}, {}, {})
 
 
 def _model(sec, order=2):
-    return modal.build_model(sec, E, NU, RHO, order)
+    return am.build_model(sec, E, NU, RHO, order)
 
 
 def _leissa_free_plate(m: int, nu: float = NU, n_roots: int = 2) -> list[float]:
@@ -75,24 +81,24 @@ def test_leissa_values_reproduced_by_the_closed_form():
 def test_thin_free_plate_against_leissa(plate, m, n):
     a, h, model = plate
     D = E * h**3 / (12 * (1 - NU**2))
-    f, phi = modal.solve_harmonic(model, m, 400.0)
-    elastic = f > modal.F_RIGID_HZ
+    f, phi = asv.solve_harmonic(model, m, 400.0)
+    elastic = f > F_RIGID_HZ
     lam2 = 2 * np.pi * f[elastic] * a**2 * math.sqrt(RHO * h / D)
     k = n if m >= 2 else n - 1  # index among the elastic transverse modes of harmonic m
     exact = _leissa_free_plate(m)[k] ** 2
     assert lam2[k] == pytest.approx(exact, rel=5e-3)
     # and the classifier names it
-    r, y, wq, _ = modal._sample_fields(model)
+    r, y, wq, _ = asv.sample_fields(model)
     j = np.flatnonzero(elastic)[k]
-    U, V, W = modal.quad_fields(model, phi[:, j])
-    assert modal.classify(r, y, U, V, W, m, weight=wq, f_hz=f[j]) == (m, n, "axial")
+    U, V, W = asv.quad_fields(model, phi[:, j])
+    assert classify(r, y, U, V, W, m, weight=wq, f_hz=f[j]) == (m, n, "axial")
 
 
 def test_mass_normalised_3d_and_rayleigh_quotient(plate):
     _, _, model = plate
     for m in (0, 2):
-        K, M = modal.harmonic_matrices(model, m)
-        f, phi = modal.solve_harmonic(model, m, 400.0)
+        K, M = am.harmonic_matrices(model, m)
+        f, phi = asv.solve_harmonic(model, m, 400.0)
         G_ = phi.T @ M @ phi
         assert np.allclose(G_, np.eye(f.size), atol=1e-8)
         R = phi.T @ K @ phi
@@ -107,7 +113,7 @@ def test_m0_rigid_translation_amplitude_is_one_over_sqrt_mass(plate):
     """c_0 = 2π: the axial rigid mode has W = 1/√(3D mass), the mass by Pappus."""
     a, h, model = plate
     mass = RHO * math.pi * a**2 * h
-    f, phi = modal.solve_harmonic(model, 0, 10.0)
+    f, phi = asv.solve_harmonic(model, 0, 10.0)
     W = phi[model.comp[2]]
     # the two rigid modes (translation, rotation about the axle) may mix: the sum
     # of squares of the W amplitude at a point is the translation's 1/m
@@ -120,7 +126,7 @@ def test_split_form_equals_direct_form():
     basis = Basis(model.section.mesh, ElementVector(ElementTriP2(), 3), intorder=5)
     for m in (0, 1, 3):
         K_direct = asm(forms.axisym_stiffness(E * NU / ((1 + NU) * (1 - 2 * NU)), G, m), basis)
-        K_split, _ = modal.harmonic_matrices(model, m)
+        K_split, _ = am.harmonic_matrices(model, m)
         assert abs(K_direct - K_split).max() < 1e-9 * abs(K_direct).max()
 
 
@@ -128,13 +134,13 @@ def test_split_form_equals_direct_form():
 def test_thin_ring_inplane_bending(m):
     R, t, b = 0.5, 0.01, 0.03  # radial thickness t, axial width b (b > t: in-plane lowest)
     model = _model(_rect_section(R - t / 2, R + t / 2, -b / 2, b / 2, 2, 4))
-    f, phi = modal.solve_harmonic(model, m, 200.0)
+    f, phi = asv.solve_harmonic(model, m, 200.0)
     I, A = b * t**3 / 12, b * t
     omega2 = E * I * m**2 * (m**2 - 1) ** 2 / (RHO * A * R**4 * (m**2 + 1))
     exact = math.sqrt(omega2) / (2 * math.pi)
-    r, y, wq, _ = modal._sample_fields(model)
-    U, V, W = modal.quad_fields(model, phi[:, 0])
-    assert modal.classify(r, y, U, V, W, m, weight=wq, f_hz=f[0])[2] == "radial"
+    r, y, wq, _ = asv.sample_fields(model)
+    U, V, W = asv.quad_fields(model, phi[:, 0])
+    assert classify(r, y, U, V, W, m, weight=wq, f_hz=f[0])[2] == "radial"
     assert f[0] == pytest.approx(exact, rel=5e-3)
 
 
@@ -146,12 +152,12 @@ def shaft():
 
 def test_shaft_torsion_exact(shaft):
     R, L, model = shaft
-    f, phi = modal.solve_harmonic(model, 0, 6000.0)
-    r, y, wq, _ = modal._sample_fields(model)
+    f, phi = asv.solve_harmonic(model, 0, 6000.0)
+    r, y, wq, _ = asv.sample_fields(model)
     tors = []
-    for j in np.flatnonzero(f > modal.F_RIGID_HZ):
-        U, V, W = modal.quad_fields(model, phi[:, j])
-        if modal.classify(r, y, U, V, W, 0, weight=wq, f_hz=f[j])[2] == "circumferential":
+    for j in np.flatnonzero(f > F_RIGID_HZ):
+        U, V, W = asv.quad_fields(model, phi[:, j])
+        if classify(r, y, U, V, W, 0, weight=wq, f_hz=f[j])[2] == "circumferential":
             tors.append(f[j])
     exact = [n / (2 * L) * math.sqrt(G / RHO) for n in (1, 2)]
     assert tors[:2] == pytest.approx(exact, rel=1e-4)
@@ -159,11 +165,11 @@ def test_shaft_torsion_exact(shaft):
 
 def test_axis_conditions_are_imposed_and_active(shaft):
     _, _, model = shaft
-    on = np.flatnonzero(np.abs(model.sbasis.doflocs[0]) < modal.AXIS_TOL_M)
+    on = np.flatnonzero(np.abs(model.sbasis.doflocs[0]) < am.AXIS_TOL_M)
     U, V, W = (c[on] for c in model.comp)
     assert on.size > 0
     for m in range(4):
-        f, phi = modal.solve_harmonic(model, m, 30000.0, axis=True)
+        f, phi = asv.solve_harmonic(model, m, 30000.0, axis=True)
         if m == 0:
             assert np.abs(phi[U]).max() == 0 and np.abs(phi[V]).max() == 0
         elif m == 1:
@@ -171,7 +177,7 @@ def test_axis_conditions_are_imposed_and_active(shaft):
         else:
             assert max(np.abs(phi[c]).max() for c in (U, V, W)) == 0
         if m >= 2:  # without them the axis DOFs move: the constraint is active ...
-            g, psi = modal.solve_harmonic(model, m, 30000.0, axis=False)
+            g, psi = asv.solve_harmonic(model, m, 30000.0, axis=False)
             k = min(f.size, g.size, 4)
             viol = np.abs(psi[U, 0]).max() / np.abs(psi[:, 0]).max()
             assert viol > 1e-3
@@ -185,65 +191,65 @@ def test_classifier_on_synthetic_profiles():
     y = np.zeros_like(r)
     z = np.zeros_like(r)
     one_circle = np.cos(np.pi * (r - 0.1) / 0.36)  # one sign change
-    assert modal.classify(r, y, 0.1 * one_circle, z, one_circle, 3) == (3, 1, "axial")
-    assert modal.classify(r, y, z, z, r**2, 2) == (2, 0, "axial")
-    assert modal.classify(r, y, r, 0.2 * r, z, 2) == (2, 0, "radial")
-    assert modal.classify(r, y, z, r, 0.1 * r, 0)[2] == "circumferential"
+    assert classify(r, y, 0.1 * one_circle, z, one_circle, 3) == (3, 1, "axial")
+    assert classify(r, y, z, z, r**2, 2) == (2, 0, "axial")
+    assert classify(r, y, r, 0.2 * r, z, 2) == (2, 0, "radial")
+    assert classify(r, y, z, r, 0.1 * r, 0)[2] == "circumferential"
     axle = r < 0.3
-    assert modal.classify(r, y, z, z, np.where(axle, 1.0, 0.01), 1, axle=axle) == (1, -1, "axle")
-    assert modal.classify(r, y, z, z, r, 0, f_hz=1e-3) == (0, -1, "rigid")
+    assert classify(r, y, z, z, np.where(axle, 1.0, 0.01), 1, axle=axle) == (1, -1, "axle")
+    assert classify(r, y, z, z, r, 0, f_hz=1e-3) == (0, -1, "rigid")
     # hysteresis: noise around zero at a node is not counted as extra circles
     noisy = one_circle + 0.02 * np.sin(300 * r)
-    assert modal.classify(r, y, z, z, noisy, 3)[1] == 1
+    assert classify(r, y, z, z, noisy, 3)[1] == 1
 
 
 def test_damping_eq1():
-    assert modal.damping_ratio(0, "axial") == 1e-3
-    assert modal.damping_ratio(1, "axial") == 1e-2
-    assert modal.damping_ratio(2, "axial") == 1e-4
-    assert modal.damping_ratio(5, "radial") == 1e-4
-    assert modal.damping_ratio(-1, "axle") == 1e-2
-    assert modal.damping_ratio(-1, "rigid") == 0.0
+    assert damping.damping_ratio(0, "axial") == 1e-3
+    assert damping.damping_ratio(1, "axial") == 1e-2
+    assert damping.damping_ratio(2, "axial") == 1e-4
+    assert damping.damping_ratio(5, "radial") == 1e-4
+    assert damping.damping_ratio(-1, "axle") == 1e-2
+    assert damping.damping_ratio(-1, "rigid") == 0.0
 
 
 def test_p2_converges_from_above_at_order_about_four():
     """Smooth problem (thick free annular plate, m = 2): λ error O(h^{2p}) = O(h⁴) for P2.
 
     Square cells 40/k mm, uniform refinement k = 2, 4, 8; the observed order is
-    still pre-asymptotic there (3.3 measured; 2.7 on k = 1, 2, 4) and rises
-    toward 4, hence the bracket 3-5.
+    still pre-asymptotic there (below 4, and lower still on coarser cells) and
+    rises toward 4, hence the bracket 3-5.
     """
     fs = []
     for k in (2, 4, 8):
         model = _model(_rect_section(0.1, 0.5, -0.02, 0.02, 10 * k, k))
-        f, _ = modal.solve_harmonic(model, 2, 400.0)
+        f, _ = asv.solve_harmonic(model, 2, 400.0)
         fs.append(f[0])
     assert fs[0] > fs[1] > fs[2]  # from above (conforming Rayleigh-Ritz)
-    order, finf = modal.richardson(fs, [0.5, 0.25, 0.125])
+    order, finf = richardson(fs, [0.5, 0.25, 0.125])
     assert 3.0 < order < 5.0
     assert finf < fs[2] and (fs[2] - finf) / finf < 1e-4
 
 
 def test_richardson_recovers_a_known_series():
     h = np.array([0.4, 0.2, 0.1])
-    order, finf = modal.richardson(10.0 + 3.0 * h**2.5, h)
+    order, finf = richardson(10.0 + 3.0 * h**2.5, h)
     assert order == pytest.approx(2.5, rel=1e-6) and finf == pytest.approx(10.0, rel=1e-9)
     h = np.array([0.3, 0.2, 0.12])  # non-constant ratio
-    order, finf = modal.richardson(5.0 + 2.0 * h**4, h)
+    order, finf = richardson(5.0 + 2.0 * h**4, h)
     assert order == pytest.approx(4.0, rel=1e-6) and finf == pytest.approx(5.0, rel=1e-9)
 
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_vectorised_assembly_equals_the_forms(order):
-    """modal._assemble_vectorised reproduces scikit-fem's asm of pipeline.core.forms."""
+    """pipeline.modal.axisym_model._assemble_vectorised reproduces scikit-fem's asm of pipeline.core.forms."""
     sec = _rect_section(0.0, 0.3, 0.0, 0.1, 3, 2)  # touches the axis: 1/r terms at r -> 0
-    fast = modal.build_model(sec, E, NU, RHO, order, fast=True)
-    ref = modal.build_model(sec, E, NU, RHO, order, fast=False)
+    fast = am.build_model(sec, E, NU, RHO, order, fast=True)
+    ref = am.build_model(sec, E, NU, RHO, order, fast=False)
     for name in ("A", "S", "C", "M0"):
         X, Y = getattr(fast, name), getattr(ref, name)
         assert abs(X - Y).max() <= 1e-12 * abs(Y).max(), name
     phi = np.random.default_rng(0).standard_normal(fast.ndof)
-    U, V, W = modal.quad_fields(fast, phi)
+    U, V, W = asv.quad_fields(fast, phi)
     u = np.asarray(fast.basis.interpolate(phi))
     assert np.allclose(U, u[0].ravel()) and np.allclose(W, u[2].ravel())
 
@@ -255,12 +261,13 @@ def test_vectorised_assembly_equals_the_forms(order):
 @pytest.fixture(scope="module")
 def coarse_run(tmp_path_factory):
     wheel = pytest.importorskip("geometry.wheel")
+    wheel_mesh = pytest.importorskip("geometry.wheel_mesh")
     tmp = tmp_path_factory.mktemp("modal")
     params = wheel.load_wheel(ROOT / "geometry" / "wheel.toml")
     ws, w = tmp / "wheelset_section.msh", tmp / "wheel_section.msh"
-    wheel.build_section(params, ws, h=0.05, wheelset=True)
-    wheel.build_section(params, w, h=0.05)
-    summary = modal.main(ws, w, tmp / "modal", geometry=ROOT / "geometry" / "wheel.toml",
+    wheel_mesh.build_section(params, ws, h=0.05, wheelset=True)
+    wheel_mesh.build_section(params, w, h=0.05)
+    summary = modal_run.solve_all(ws, w, tmp / "modal", geometry=ROOT / "geometry" / "wheel.toml",
                          f_max_hz=1200.0)
     return tmp, summary
 
@@ -298,9 +305,9 @@ def test_rigid_axial_mode_sees_the_whole_wheelset_mass(coarse_run):
 
     tmp, _ = coarse_run
     a, _ = read_npz(tmp / "modal" / "modes.npz")
-    sec = modal.load_section(tmp / "wheelset_section.msh")
-    model = modal.build_model(sec, E, NU, RHO, 2)
-    _, _, wq, _ = modal._sample_fields(model)
+    sec = am.load_section(tmp / "wheelset_section.msh")
+    model = am.build_model(sec, E, NU, RHO, 2)
+    _, _, wq, _ = asv.sample_fields(model)
     mass = materials.solid("wheel_steel").rho * 2 * np.pi * wq.sum()  # Pappus, kg
     rigid0 = (a["family"] == "rigid") & (a["m_nd"] == 0)
     assert rigid0.sum() == 2
@@ -312,20 +319,18 @@ def test_two_workers_give_the_serial_modes(coarse_run):
     the serial spectrum (same labels; frequencies to the Lanczos tolerance) and stops
     at the same first empty harmonic."""
     tmp, _ = coarse_run
-    model = modal.build_model(modal.load_section(tmp / "wheelset_section.msh"), E, NU, RHO, 2)
-    a = modal.solve_variant(model, "free", 1200.0, workers=1)
-    b = modal.solve_variant(model, "free", 1200.0, workers=2)
+    model = am.build_model(am.load_section(tmp / "wheelset_section.msh"), E, NU, RHO, 2)
+    a = asv.solve_variant(model, "free", 1200.0, workers=1)
+    b = asv.solve_variant(model, "free", 1200.0, workers=2)
     assert a.m_max == b.m_max and a.f_hz.size == b.f_hz.size > 10
     assert list(a.m_nd) == list(b.m_nd) and list(a.family) == list(b.family)
     np.testing.assert_allclose(b.f_hz, a.f_hz, rtol=1e-9, atol=1e-6)
 
 
 def test_missing_mesh_is_a_one_line_error_and_writes_nothing(tmp_path):
-    from pipeline.core.cli import run
-
     out = tmp_path / "modal"
-    code = run(modal.cli, ["run", "--wheelset", str(tmp_path / "nope.msh"),
-                           "--wheel", str(tmp_path / "nope.msh"), "--out-dir", str(out)])
+    code = pipeline_main(["modal", "run", "--wheelset", str(tmp_path / "nope.msh"),
+                          "--wheel", str(tmp_path / "nope.msh"), "--out", str(out)])
     assert code == 2
     assert not out.exists()
 

@@ -47,7 +47,7 @@ def _draw_section(ax, params: Mapping[str, Any]) -> None:
                     label=name if first else None)
             first = False
     rc, yc = contact_point(params)
-    ax.plot([yc * 1e3], [rc * 1e3], "k*", ms=12, label=f"contact (y = x_c = {yc * 1e3:.1f} mm)")
+    ax.plot([yc * 1e3], [rc * 1e3], "k*", ms=12, label=f"contact, x_c = {yc * 1e3:.1f} mm")
     for name, (lo, hi, y) in flat_faces(params).items():
         need = params["rim.patch_width_field_m" if "field" in name else "rim.patch_width_flange_m"]
         off = 4.0 if "field" in name else -4.0
@@ -62,7 +62,7 @@ def _draw_section(ax, params: Mapping[str, Any]) -> None:
     ax.set_ylabel("radius r (mm)")
     ax.set_title("(a) UIC 920 mm freight wheel: meridional section and named faces")
     ax.set_aspect("equal")
-    ax.set_xlim(-190, 190)
+    ax.set_xlim(-160, 160)
     figures.legend_outside(ax)
 
 

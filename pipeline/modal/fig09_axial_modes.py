@@ -73,7 +73,7 @@ def figure(modes: Mapping[str, np.ndarray], path, m_list=range(6)) -> None:
         _draw_mode(ax, modes, i, m, runs, th)
         ax.set_title(f"mode ({m},0): {modes['f_hz'][i]:.1f} Hz")
     figures.title(fig, "9", "axial modes (m, 0) of the free wheelset, wheel 1 (axisymmetric FE, "
-                  "P2); colour: lateral displacement u₂ (red +, blue −), deformation exaggerated")
+                  "P2)\ncolour: lateral displacement u₂ (red +, blue −), deformation exaggerated")
     figures.save(fig, path)
 
 
