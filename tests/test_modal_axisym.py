@@ -241,7 +241,7 @@ def test_richardson_recovers_a_known_series():
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_vectorised_assembly_equals_the_forms(order):
-    """pipeline.modal.axisym_model._assemble_vectorised reproduces scikit-fem's asm of pipeline.core.forms."""
+    """axisym_model._assemble_vectorised reproduces scikit-fem's asm of pipeline.core.forms."""
     sec = _rect_section(0.0, 0.3, 0.0, 0.1, 3, 2)  # touches the axis: 1/r terms at r -> 0
     fast = am.build_model(sec, E, NU, RHO, order, fast=True)
     ref = am.build_model(sec, E, NU, RHO, order, fast=False)

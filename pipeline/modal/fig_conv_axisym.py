@@ -41,6 +41,8 @@ def figure(out: dict, path) -> None:
         ax.set_ylabel("relative error |f − f∞| / f∞")
         ax.grid(True, which="both", lw=0.3)
         ax.xaxis.set_minor_formatter(NullFormatter())
+    h_mm = sorted(1e3 * h for h in out["h_list_m"])
+    axes[0].set_xticks(h_mm, [f"{h:g}" for h in h_mm])
     axes[0].set_xlabel("bulk element size h (mm)")
     axes[1].set_xlabel("degrees of freedom")
     axes[1].set_title(f"f∞: Richardson extrapolation of P{out['reference']['order']}")
