@@ -348,3 +348,13 @@ def test_vtu_reads_back_with_one_field_per_mode(coarse_run):
     name = sorted(mesh.point_data)[10]
     assert mesh.point_data[name].shape == (mesh.points.shape[0], 3)
     assert f"m{a['m_nd'][10]}_" in name and f"{a['f_hz'][10]:.1f}Hz" in name
+
+
+def test_figure_actions_draw_from_the_mode_file(coarse_run):
+    """Figs 9 and 10 are their own actions: each reads modes.npz and writes one PNG."""
+    tmp, _ = coarse_run
+    for action, name in (("fig09", "fig09_axial_modes.png"), ("fig10", "fig10_mobility.png")):
+        out = tmp / "figures" / name
+        assert pipeline_main(["modal", action, "--modes", str(tmp / "modal" / "modes.npz"),
+                              "--out", str(out)]) == 0
+        assert out.stat().st_size > 10_000
