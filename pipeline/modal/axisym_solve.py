@@ -125,14 +125,20 @@ def modes_below(K: sp.spmatrix, M: sp.spmatrix, f_max_hz: float, sigma: float,
     return lam, phi
 
 
+LANCZOS_SEED = 0  # the start vector's seed (any fixed value: reproducibility only)
+
+
 def _lanczos(K, M, sigma, op, k):
     """Shift-invert Lanczos for k eigenpairs, sorted by eigenvalue.
 
     tol 1e-8 (ARPACK's relative Ritz residual): the frequencies are then
     converged far below the discretisation error, with fewer solves than a
-    tighter tolerance.
+    tighter tolerance. The start vector is fixed (seeded), so that a rerun gives
+    the same eigenvectors bit for bit: ARPACK's own random start changes their
+    signs and the basis of each degenerate pair from run to run.
     """
-    lam, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, OPinv=op, which="LM", tol=1e-8)
+    v0 = np.random.default_rng(LANCZOS_SEED).standard_normal(K.shape[0])
+    lam, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, OPinv=op, which="LM", tol=1e-8, v0=v0)
     order = np.argsort(lam)
     return lam[order], phi[:, order]
 
