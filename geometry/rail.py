@@ -37,6 +37,7 @@ import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
+import gmsh
 import numpy as np
 
 from pipeline.core.errors import ParameterError
@@ -201,8 +202,6 @@ def polygon(o: Outline, n_arc: int = 64) -> np.ndarray:
 
 @contextlib.contextmanager
 def _gmsh():
-    import gmsh
-
     gmsh.initialize(readConfigFiles=False)
     gmsh.option.setNumber("General.Terminal", 0)
     try:
