@@ -20,7 +20,7 @@ shape parameters calibrated, see that file). The section is cut by two
 horizontal lines through the tangent points where the fillets meet the
 straight web, giving the physical groups ``head``, ``web`` and ``foot``
 (paper Fig 1), which are the contract between this file and
-``pipeline/track/section.py`` / ``pipeline/track/stage.py``.
+``pipeline/track/section.py`` / ``pipeline/track/rail_model.py``.
 
 Functions
 ---------

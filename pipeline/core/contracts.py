@@ -65,7 +65,7 @@ velocity (m/s) at the contact point per unit force (N) on the rail in +d;
 ``A_lat_bending`` (k', k'), ``B_lat_bending`` (k', 1), ``C_lat_bending``
 (2, k'), the whole section as one Timoshenko beam in lateral bending on the
 same supports, without head roll or web flexibility (force and displacement
-at the beam axis; module card of ``pipeline/track/stage.py``), with the same row
+at the beam axis; module card of ``pipeline/track/rail_model.py``), with the same row
 semantics (displacement, velocity per unit force in +2) and the same
 properties as ``A_lat``: strictly proper (C B = 0), stable, passive. Its directly computed
 receptance is ``H_lat_bending_contact`` in ``results/track/receptance.npz``
