@@ -159,3 +159,15 @@ def test_the_command_line_lists_what_it_can_do(argv):
     bad = subprocess.run([sys.executable, "-m", "pipeline", "nosuchstage"], cwd=ROOT,
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "unknown stage" in bad.stderr
+
+
+def test_solves_do_not_draw():
+    """Figures apart from solves: no action other than a figure action (``fig*``) loads the
+    figure plumbing, so editing a figure module or the style reruns no solve."""
+    gen = _generated()
+    drawing = {"pipeline/core/figures.py"}
+    bad = [name for name, files in gen.items()
+           if not name.split(".")[1].startswith("fig") and files & drawing]
+    assert not bad, f"actions that import the figure plumbing: {bad}"
+    figs = [n for n in gen if n.split(".")[1].startswith("fig")]
+    assert figs and all(gen[n] & drawing for n in figs)
