@@ -7,7 +7,7 @@ angle α = 2π/N about X2. Its modes and circuit quantities split exactly into
 cyclic harmonics k = 0..⌊N/2⌋ (Thomas, "Dynamics of rotationally periodic
 structures", Int. J. Numer. Meth. Eng. 14, 1979): on copy j of the sector
 (rotated by jα, circuit j) a harmonic-k field is U_j = e^{ikαj} R_j w, with w =
-T z the field of the sector problem of pipeline.piezo.fe.cyclic_harmonic
+T z the field of the sector problem of pipeline.piezo.harmonic.cyclic_harmonic
 (z^H M z = 1). Per harmonic one factorisation gives the short-circuit (all
 V_j = 0) and open-circuit (all Q_j = 0) modes (pipeline.piezo.fe.
 modes_short_open; each eigenvalue of the real form comes twice), the
@@ -33,11 +33,11 @@ approximation:
 With identical shunts on all circuits (Table 8 cases 1-3) the shunted
 full-FE receptance splits by harmonic too (:func:`full_fe_receptance`).
 Checked against the full ring made of the N copies of the same sector mesh
-(tests/test_piezo_cyclic.py): identical frequencies, K², capacitances and
+(tests/test_piezo_ring.py): identical frequencies, K², capacitances and
 reduced receptances to solver precision.
 
-Inputs: the sector model (pipeline.piezo.stage.build_model(sector=True)). Output:
-:class:`Ring`, the same quantities pipeline.piezo.stage computes on the full ring.
+Inputs: the sector model (pipeline.piezo.model.build_model(sector=True)). Output:
+:class:`Ring`, the same quantities pipeline.piezo.solve.model_full computes on the full ring.
 """
 
 from __future__ import annotations
@@ -47,8 +47,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.piezo import fe as pf
 from pipeline.core.parallel import fork_map
+from pipeline.modal.solid3d import fourier_harmonics
+from pipeline.piezo import fe as pf
+from pipeline.piezo.fullfe import full_fe_receptance as harmonic_receptance
+from pipeline.piezo.harmonic import cyclic_harmonic, rotation_x2
 
 TWO_PI = 2 * math.pi
 
@@ -145,11 +148,6 @@ def distinct(lam: np.ndarray, V: np.ndarray, Mr, sigma: float, real: bool):
     return lam_d, z, np.vstack([z.real, z.imag])
 
 
-def _rot(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 #: rigid-body modes of the free wheel per harmonic (distinct ω² ≈ 0): k = 0 the axial
 #: translation and the spin, k = 1 the transverse translation and the rocking (twins each)
 RIGID = {0: 2, 1: 2}
@@ -171,7 +169,7 @@ def solve_harmonic(a: pf.Assembled, geo: dict, k: int, n_modes: int, sigma: floa
     N = n_sectors(geo)
     alpha = geo["sector_angle"]
     j_c, Rc, cd = _contact(a, geo)
-    ac = pf.cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"], alpha, k)
+    ac = cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"], alpha, k)
     T = ac.T
     nx = T.shape[1]
     col = T[cd].tocsr()
@@ -214,8 +212,6 @@ def solve_harmonic(a: pf.Assembled, geo: dict, k: int, n_modes: int, sigma: floa
     }
 
 
-
-
 def ring_from_sector(a: pf.Assembled, geo: dict, n_elastic: int, sigma: float,
                      sampler=None, progress=None, workers: int = 1) -> Ring:
     """Solve every harmonic of the sector model ``a`` and assemble the full ring's data.
@@ -224,7 +220,7 @@ def ring_from_sector(a: pf.Assembled, geo: dict, n_elastic: int, sigma: float,
     modes, :data:`RIGID`); the ring keeps the modes below the lowest of the
     harmonics' highest frequencies (``f_complete_hz``), so that no mode below
     it is missing. ``sampler``: a pipeline.modal.solid3d.SectionSampler on the sector
-    mesh at the 3 angles θ_0 + (−1, 0, 1) α/3 (pipeline.piezo.stage.model_cyclic).
+    mesh at the 3 angles θ_0 + (−1, 0, 1) α/3 (pipeline.piezo.solve.model_cyclic).
     ``workers`` > 1 solves that many harmonics at a time in forked processes.
     """
     N = n_sectors(geo)
@@ -299,7 +295,7 @@ def _contact(a: pf.Assembled, geo: dict) -> tuple[int, np.ndarray, np.ndarray]:
     alpha = geo["sector_angle"]
     theta0 = float(np.mean([p.theta_c for p in geo["patches"]]))
     j_c = int(round(-theta0 / alpha)) % N
-    Rc = _rot(j_c * alpha)
+    Rc = rotation_x2(j_c * alpha)
     X0 = Rc.T @ geo["contact"]
     p = a.ubasis.mesh.p
     node = int(np.argmin(np.linalg.norm(p - X0[:, None], axis=0)))
@@ -315,11 +311,9 @@ def full_fe_receptance(a: pf.Assembled, geo: dict, omega: np.ndarray, Y,
     ``Y(ω)`` gives the circuit admittances (N,), all equal (Table 8 cases 1-3):
     then the shunted structure is still cyclic and H = Σ_k w_k H_k / N, H_k the
     harmonic-k response of the sector to the unit force (w_k = 1 for k = 0,
-    N/2, else 2; pipeline.piezo.stage.full_fe_receptance on each harmonic),
+    N/2, else 2; pipeline.piezo.fullfe.full_fe_receptance on each harmonic),
     ``workers`` harmonics at a time (:func:`fork_map`).
     """
-    from pipeline.piezo.stage import full_fe_receptance as harmonic_receptance
-
     N = n_sectors(geo)
     y0 = np.asarray(Y(float(omega[0])), dtype=complex)
     if y0.size != N or not np.allclose(y0, y0[0]):
@@ -327,7 +321,7 @@ def full_fe_receptance(a: pf.Assembled, geo: dict, omega: np.ndarray, Y,
     _, _, cd = _contact(a, geo)
 
     def one(k):
-        ac = pf.cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
+        ac = cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
                                 geo["sector_angle"], k)
         ci = ac.T[cd].tocsr().indices[1]
         return _weight(k, N) * harmonic_receptance(
@@ -350,6 +344,4 @@ class BlochSamples:
 
     def harmonics(self, u: np.ndarray, m_max: int):
         """Return (energy, z) of the θ-Fourier series (pipeline.modal.solid3d.fourier_harmonics)."""
-        from pipeline.modal.solid3d import fourier_harmonics
-
         return fourier_harmonics(u, self.weight, m_max)
