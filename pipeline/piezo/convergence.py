@@ -1,22 +1,21 @@
-"""Mesh convergence of the generalised coupling K² (eq 16) of the piezo wheel (issue 3, item 8).
+"""Action ``piezo convergence``: mesh convergence of the generalised coupling K² (eq 16).
 
 Family: member h multiplies EVERY element size of params/piezo_mesh.toml
 (bulk, tread, web, rim zone, patches, the bonded-face edges and their grading
 distance; geometry.patches.mesh_sizes), so the members are geometrically
-similar meshes. (An earlier family scaled only geometry/wheel.toml's sizes and
-kept the patch size at min(t_p, h·size_tread) = t_p for h = 4..2: the patch and
-the rim under it did not refine, and the successive differences did not shrink.)
+similar meshes (scaling only some sizes would leave the patch and the rim under
+it unrefined, and the successive differences would not shrink).
 
 For each h the short- and open-circuit problems are solved (one factorisation,
 pipeline.piezo.fe.modes_short_open), by default on the cyclic sector of one
 patch pair reduced exactly to harmonic m for the (m,0) twins (15 identical
-sectors; pipeline.piezo.fe.cyclic_harmonic; 1/15 of the DOFs, so that the
+sectors; pipeline.piezo.harmonic.cyclic_harmonic; 1/15 of the DOFs, so that the
 family can be refined to h = 0.5), with ``--full`` on the whole ring, and
 K² = (ω_D² − ω_E²)/ω_E² of (2,0) and (3,0) is recorded (twins averaged) with
 the short-circuit frequencies. The production factor is the coarsest h from
-which each further refinement changes K² of both modes by less than 2 % (the
-criterion of the issue); the stage (mk/piezo.mk, pipeline.piezo.stage --cyclic)
-solves the very sector mesh of its member PIEZO_H. The observed order p solves
+which each further refinement changes K² of both modes by less than 2 %; the
+stage (mk/piezo.mk, ``piezo run``) solves the very sector mesh of its member
+PIEZO_H. The observed order p solves
 (K_1 − K_2)/(K_2 − K_3) = (h_1^p − h_2^p)/(h_2^p − h_3^p) (error model
 K(h) = K_0 + C h^p) for the three finest members and for every triple of
 consecutive or ratio-2 members, with the Richardson extrapolation
@@ -31,7 +30,7 @@ steel/PZT bimaterial corner with a singular strain and charge field; a mesh
 graded toward them (size ∝ distance) removes most of that error. Its members
 bound how far the production K² still is from the converged one.
 
-Output: a JSON table (``results/piezo/convergence.json``).
+Output: ``--out``, a JSON table (``results/piezo/convergence.json``).
 """
 
 from __future__ import annotations
@@ -44,19 +43,22 @@ from pathlib import Path
 
 import numpy as np
 
+from geometry import patches as gp
+from geometry import wheel
+from pipeline.core.io import provenance, write_json
+from pipeline.modal.axisym import richardson
 from pipeline.piezo import fe as pf
 from pipeline.piezo import material as pm
+from pipeline.piezo import model as piezo
 from pipeline.piezo import shunt
-from pipeline.core.cli import run
-from pipeline.core.io import provenance, write_json
+from pipeline.piezo.design import TARGETS
+from pipeline.piezo.harmonic import cyclic_harmonic
 
 TWO_PI = 2 * math.pi
 
 
 def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
     """Return K², f_E, f_D and sizes for (2,0) and (3,0) at family member ``h_scale``."""
-    from pipeline.piezo import stage as piezo
-
     t0 = time.perf_counter()
     geo, mesh, a, _ = piezo.build_model(wp, pz, ms, h_scale)
     sigma = -(TWO_PI * 20.0) ** 2
@@ -71,7 +73,7 @@ def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
     j_open, _ = piezo.pair_open(phi_s, phi_o, a.M)
     out = {"h_scale": h_scale, "n_dof_u": int(a.n_u), "n_dof_phi": int(a.Kpp.shape[0])}
     out.update({f"size_{k}_m": v for k, v in geo["sizes"].items() if k != "rim_zone"})
-    for m, n in piezo.TARGETS:
+    for m, n in TARGETS:
         idx = groups[(m, n, "axial")]
         k2 = [shunt.K2_from_frequencies(f_o[j_open[i]], f_s[i]) for i in idx]
         out[f"K2_{m}_{n}"] = float(np.mean(k2))
@@ -81,7 +83,7 @@ def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
     return out
 
 
-SCALES = (2.83, 2.0, 1.41, 1.0, 0.71, 0.5)  # ratio √2 (cyclic sector; the finest: 182k DOF, 6.8 GB)
+SCALES = (2.83, 2.0, 1.41, 1.0, 0.71, 0.5)  # ratio √2 (cyclic sector)
 
 
 def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> dict:
@@ -91,10 +93,8 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
     to cyclic harmonic m (pipeline.piezo.fe.cyclic_harmonic) has the (m,0)
     twins of the whole wheel as its lowest eigenvalue pair (checked against
     the full ring made of the 15 copies of the same sector mesh in
-    tests/test_piezo_cyclic.py: identical K² to solver precision).
+    tests/test_piezo_ring.py: identical K² to solver precision).
     """
-    from pipeline.piezo import stage as piezo
-
     t0 = time.perf_counter()
     geo, _, a, _ = piezo.build_model(wp, pz, ms, h_scale, sector=True)
     n = int(pz["patches.count_per_side"])
@@ -102,8 +102,8 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
     out = {"h_scale": h_scale, "n_dof_phi": int(a.Kpp.shape[0]) * n,
            "n_dof_u_sector": int(a.n_u), "model": "cyclic sector"}
     out.update({f"size_{k}_m": v for k, v in geo["sizes"].items() if k != "rim_zone"})
-    for m, nn in piezo.TARGETS:
-        ac = pf.cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
+    for m, nn in TARGETS:
+        ac = cyclic_harmonic(a, geo["cut_faces"]["master"], geo["cut_faces"]["slave"],
                                 geo["sector_angle"], m)
         out["n_dof_u"] = n * ac.T.shape[1]  # the whole ring's (copies less shared planes)
         sol = pf.modes_short_open(ac, k, sigma)
@@ -123,10 +123,10 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
 #: Szabó & Babuška, Finite Element Analysis, Wiley 1991), so that the singular steel/PZT
 #: corner field no longer limits the convergence of K²
 GRADED = {"mesh.edge_size_m": 0.001, "mesh.edge_zone_m": 0.0975}
-GRADED_SCALES = (2.0, 1.41)  # 157k and 242k sector dofs (5.5 GB); h = 1 needs > 12 GB
+GRADED_SCALES = (2.0, 1.41)  # the finer members of the graded family outgrow the memory
 
 
-def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
+def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
          production_h: float | None = None, graded_scales=GRADED_SCALES) -> dict:
     """Run the refinement study and write ``output`` (JSON).
 
@@ -134,11 +134,6 @@ def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=T
     stage solves) and its deviation from the extrapolated value and from the
     graded check family (:data:`GRADED`, members ``graded_scales``).
     """
-    from geometry import patches as gp
-    from geometry import wheel
-
-    from pipeline.piezo import stage as piezo
-
     mesh_toml = piezo.MESH_TOML if mesh_toml is None else mesh_toml
     wp = wheel.load_wheel(wheel_toml)
     pz = pm.load(piezo_toml)
@@ -186,8 +181,6 @@ def main(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=T
 
 def summarise(rows: list[dict]) -> dict:
     """Return the convergence table: relative changes, observed order, production factor."""
-    from pipeline.modal.axisym import richardson
-
     res: dict = {"rows": rows}
     h = [r["h_scale"] for r in rows]
     for m, n in ((2, 0), (3, 0)):
@@ -240,24 +233,24 @@ def summarise(rows: list[dict]) -> dict:
     return res
 
 
-def cli(argv: list[str] | None = None) -> dict:
-    """Command line: ``python -m pipeline.piezo.convergence WHEEL PIEZO -o OUT [--scales ...]``."""
-    ap = argparse.ArgumentParser(prog="python -m pipeline.piezo.convergence")
-    ap.add_argument("wheel")
-    ap.add_argument("piezo")
-    ap.add_argument("-o", "--output", required=True)
-    ap.add_argument("--scales", type=float, nargs="+", default=list(SCALES))
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    """Options of ``python -m pipeline piezo convergence``."""
+    ap.add_argument("--wheel", default="geometry/wheel.toml", help="geometry/wheel.toml")
+    ap.add_argument("--piezo", default="params/piezo.toml", help="params/piezo.toml")
     ap.add_argument("--mesh", default=None, help="params/piezo_mesh.toml (sizes at h = 1)")
+    ap.add_argument("--scales", type=float, nargs="+", default=list(SCALES),
+                    help="members of the mesh-size family to solve")
     ap.add_argument("--full", action="store_true",
                     help="solve the full ring instead of the cyclic sector (slow)")
     ap.add_argument("--production-h", type=float, default=None,
-                    help="also solve the full ring at this member (PIEZO_H)")
+                    help="the stage's member (PIEZO_H): its K2 and deviations")
     ap.add_argument("--graded-scales", type=float, nargs="*", default=list(GRADED_SCALES),
                     help="members of the edge-graded check family (none: skip)")
-    a = ap.parse_args(argv)
-    return main(a.wheel, a.piezo, Path(a.output), tuple(a.scales), a.mesh, cyclic=not a.full,
-                production_h=a.production_h, graded_scales=tuple(a.graded_scales))
+    ap.add_argument("--out", required=True, help="the file results/piezo/convergence.json")
 
 
-if __name__ == "__main__":
-    raise SystemExit(run(cli))
+def main(args: argparse.Namespace) -> None:
+    """Run the refinement study."""
+    study(args.wheel, args.piezo, Path(args.out), tuple(args.scales), args.mesh,
+          cyclic=not args.full, production_h=args.production_h,
+          graded_scales=tuple(args.graded_scales))

@@ -19,13 +19,15 @@ optimum R puts the maximum there: R C ω* = 1 (derived from (S1); checked
 numerically in tests/test_shunt.py), so the optimal peak is 2/K² × static.
 Hagood & von Flotow's form is R = √(1 − k²)/(C ω) with the modal coupling
 k² = K²/(1 + K²) (= 1/(C ω_D) at ω = ω_E); the paper's eq 13 uses the material
-k31 and the target frequency (in Hz, times 2π: DESIGN.md §4).
+k31 and the target frequency; its printed frequency is read as in Hz, times 2π
+(so that ω is in rad/s).
 
 RL shunt (resonant). Electrical frequency ω_e = 1/√(L C), tuning δ = ω_e/ω_E,
 damping r = R C ω_E. Hagood & von Flotow: δ_opt = √(1 + K²),
 r_opt = √2 K/(1 + K²) (equal-height fixed points, Den Hartog-like); the
 paper's eq 15 prints δ = 1 + K², r = 2 √(K²/(1 + K²)³). In both,
-eq 14 corrected (DESIGN.md §4): R = r/(C ω_E), L = 1/(C (δ ω_E)²).
+eq 14 with its misprint corrected: R = r/(C ω_E),
+L = 1/(C (δ ω_E)²).
 
 Added damping. Eq 17 (half-power bandwidth): ζ = (ω_2 − ω_1)/(2 ω_n), ω_n the
 frequency of the maximum, ω_1, ω_2 where |H| = max/√2 (ill-defined for two
