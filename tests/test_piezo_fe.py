@@ -4,10 +4,9 @@ Slender PZT-5A bars, P2 tetrahedra. The 1D closed forms assume uniaxial stress
 and (k31) a uniform field between the thickness electrodes or (k33) a uniform D
 along the rod. Their error for these slenderness ratios (L/w = 20) is the
 Rayleigh lateral-inertia correction, (π ν r_g / L)² / 2 ~ 1e-4, and the P2
-discretisation error of a half wave on 20 elements is ~ 1e-5 (observed 0.03 %
-from both together), so 0.5 % (the issue's tolerance) is a safe bound that a
-wrong coupling sign, a missing condensation or a wrong ε^S (k² errors of 10 %
-move the open-circuit frequency by ~ 1 %) would still violate.
+discretisation error of a half wave on 20 elements is ~ 1e-5, so 0.5 % is a safe
+bound that a wrong coupling sign, a missing condensation or a wrong ε^S (k²
+errors of 10 % move the open-circuit frequency by ~ 1 %) would still violate.
 """
 
 import numpy as np

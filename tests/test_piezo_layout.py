@@ -49,28 +49,30 @@ def test_layout_errors(pz, key, value, match):
 
 
 def test_stage_rejects_bad_layout_before_meshing(tmp_path):
-    from pipeline.piezo import stage as piezo
+    from pipeline.__main__ import main as pipeline_main
 
     bad = tmp_path / "piezo.toml"
     bad.write_text(pm.PIEZO.read_text().replace("count_per_side = 15", "count_per_side = 14"))
     out = tmp_path / "results" / "piezo" / "coupling.npz"
-    assert piezo.run(piezo.cli, ["geometry/wheel.toml", str(bad), "-o", str(out),
-                                 "--figures", str(tmp_path / "fig")]) == 2
+    assert pipeline_main(["piezo", "run", "--wheel", "geometry/wheel.toml", "--piezo", str(bad),
+                          "--out", str(out)]) == 2
     assert not (tmp_path / "results").exists()
 
 
 def test_table8_cases_match_the_scenario_files():
     """Table 8's circuit groups (defined in the piezo stage) equal params/scenarios/case*.toml."""
+    from pathlib import Path
+
     import numpy as np
 
-    from pipeline.piezo import stage as piezo
+    from pipeline.piezo import design as piezo
     from pipeline.scenarios import resolve as scenarios
 
     theta = 2 * np.pi * np.arange(15) / 15
     files = {1: "case1_rl_2_0.toml", 2: "case2_rl_3_0.toml", 3: "case3_r_2_0.toml",
              4: "case4_rl_multi.toml"}
     for case, name in files.items():
-        sc = scenarios.load(piezo.Path("params/scenarios") / name)
+        sc = scenarios.load(Path("params/scenarios") / name)
         from_file = sorted((g.shunt, tuple(g.mode), sorted(g.circuits)) for g in sc.groups)
         ours = sorted((k, m, sorted(c)) for k, m, c in piezo.case_groups(case, theta))
         assert ours == from_file, name

@@ -4,7 +4,7 @@ import pytest
 
 from geometry import patches as gp
 from pipeline.core.errors import ParameterError
-from pipeline.piezo.stage import MESH_TOML
+from pipeline.piezo.model import MESH_TOML
 from pipeline.piezo.convergence import summarise
 
 

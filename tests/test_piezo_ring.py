@@ -20,18 +20,19 @@ SIGMA = -((2 * np.pi * 20.0) ** 2)
 def models():
     from geometry import patches as gp
     from geometry import wheel
-    from pipeline.piezo import stage as piezo
     from pipeline.piezo import fe as pf
     from pipeline.piezo import material as pm
+    from pipeline.piezo import model as piezo
+    from pipeline.piezo import solve
 
     wp = wheel.load_wheel("geometry/wheel.toml")
     pz = pm.load("params/piezo.toml")
     ms = gp.load_mesh(piezo.MESH_TOML)
     geo, mesh, a, _ = piezo.build_model(wp, pz, ms, H_SCALE, sector=True)
-    ring, labels, full_fe_cyc = piezo.model_cyclic(a, geo, mesh, 2, SIGMA, workers=2)
+    ring, labels, full_fe_cyc = solve.model_cyclic(a, geo, mesh, 2, SIGMA, workers=2)
     full = gp.replicate_sector(geo, 15)
     mf, af, _ = piezo.assemble_geo(full, pz)
-    ring_f, labels_f, full_fe = piezo.model_full(af, full, mf, len(ring.lam_s), SIGMA)
+    ring_f, labels_f, full_fe = solve.model_full(af, full, mf, len(ring.lam_s), SIGMA)
     return {"ring": ring, "labels": labels, "full_fe_cyc": full_fe_cyc, "ring_f": ring_f,
             "labels_f": labels_f, "full_fe": full_fe, "pf": pf}
 
@@ -102,12 +103,12 @@ def test_shunted_receptances_equal_the_full_ring(models):
 
 def test_too_few_modes_per_harmonic_is_a_clear_error_and_writes_nothing(tmp_path):
     """K² is asked for every axial n = 0 mode below fmax_K_hz: an incomplete set must stop."""
-    from pipeline.piezo import stage as piezo
     from pipeline.core.errors import ParameterError
+    from pipeline.piezo import run as piezo
 
     out = tmp_path / "piezo" / "coupling.npz"
     with pytest.raises(ParameterError, match="modes-per-harmonic"):
-        piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=H_SCALE,
-                   cyclic=True, modes_per_harmonic=2, full_fe_points=0, figures=None,
+        piezo.stage("geometry/wheel.toml", "params/piezo.toml", out, h_scale=H_SCALE,
+                   cyclic=True, modes_per_harmonic=2, full_fe_points=0,
                    workers=1)
     assert not any(tmp_path.rglob("*.*"))

@@ -1,7 +1,7 @@
-"""The piezo wheel end to end (pipeline.piezo.stage.main) on coarse meshes.
+"""The piezo wheel end to end (pipeline.piezo.run.stage) on coarse meshes.
 
 Two models: the cyclic sector solved harmonic by harmonic (the production
-path, h = 6, ~40 s) and the whole ring (h = 4, slow: ~1 min, `make test-slow`).
+path, h = 6) and the whole ring (h = 4, slow: `make test-slow`).
 """
 
 import json
@@ -13,16 +13,16 @@ import pytest
 @pytest.fixture(scope="module", params=[
     pytest.param("cyclic"), pytest.param("full", marks=pytest.mark.slow)])
 def summary(request, tmp_path_factory):
-    from pipeline.piezo import stage as piezo
+    from pipeline.piezo import run as piezo
 
     d = tmp_path_factory.mktemp("pz")
     out = d / "piezo" / "coupling.npz"
     if request.param == "cyclic":
-        piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=6.0, cyclic=True,
-                   modes_per_harmonic=5, full_fe_points=2, figures=None, workers=2)
+        piezo.stage("geometry/wheel.toml", "params/piezo.toml", out, h_scale=6.0, cyclic=True,
+                   modes_per_harmonic=5, full_fe_points=2, workers=2)
     else:
-        piezo.main("geometry/wheel.toml", "params/piezo.toml", out, h_scale=4.0, n_modes=40,
-                   full_fe_points=3, figures=None, cyclic=False)
+        piezo.stage("geometry/wheel.toml", "params/piezo.toml", out, h_scale=4.0, n_modes=40,
+                   full_fe_points=3, cyclic=False)
     return json.loads((d / "piezo" / "summary.json").read_text())
 
 
