@@ -90,7 +90,7 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
     """Return K² and f_E of (2,0), (3,0) at member ``h_scale`` from the cyclic sector (exact).
 
     The sector of patch pair 00 (geometry.patches.build(sector=True)) reduced
-    to cyclic harmonic m (pipeline.piezo.fe.cyclic_harmonic) has the (m,0)
+    to cyclic harmonic m (pipeline.piezo.harmonic.cyclic_harmonic) has the (m,0)
     twins of the whole wheel as its lowest eigenvalue pair (checked against
     the full ring made of the 15 copies of the same sector mesh in
     tests/test_piezo_ring.py: identical K² to solver precision).
