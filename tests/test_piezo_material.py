@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from pipeline.piezo import material as pm
 from pipeline.core.errors import ParameterError
+from pipeline.piezo import material as pm
 
 
 @pytest.fixture(scope="module")

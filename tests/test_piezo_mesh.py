@@ -4,8 +4,8 @@ import pytest
 
 from geometry import patches as gp
 from pipeline.core.errors import ParameterError
-from pipeline.piezo.stage import MESH_TOML
 from pipeline.piezo.convergence import summarise
+from pipeline.piezo.model import MESH_TOML
 
 
 def test_every_size_scales_with_h():

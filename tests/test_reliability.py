@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.core import io
 from pipeline.__main__ import main as pipeline_main
+from pipeline.core import io
 from pipeline.core.errors import ResultError
 
 ROOT = Path(__file__).resolve().parents[1]

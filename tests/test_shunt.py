@@ -5,8 +5,8 @@ import pytest
 from scipy.optimize import minimize_scalar
 from scipy.signal import find_peaks
 
-from pipeline.piezo import shunt
 from pipeline.core.errors import ParameterError
+from pipeline.piezo import shunt
 
 W_E = 2 * np.pi * 363.0   # rad/s
 C_F = 6e-9                # F

@@ -688,7 +688,7 @@ def test_relaxed_one_mode_closed_form():
 
 
 def test_relaxed_linear_growth_matches_relaxed_transient(files):
-    """Issue #5 item 4 with relaxation (L = a): eigenvalues of [x, u2] vs early transient growth."""
+    """With creep relaxation (L = a): eigenvalues of [x, u2] against the early transient growth."""
     model, p, _ = _synthetic(files)
     tau = sq_model.relaxation_time(model, 1.0)
     stab = sq_linear.stability(model, tau)

@@ -42,7 +42,7 @@ def case(tmp_path_factory):
                 "Theta": np.array([[0.0], [theta], [0.0]]), "CS_F": np.array([CS]),
                 "f_open_hz": F * np.array([1, np.sqrt(1 + K2), 1])}
     write_npz(d / "coupling.npz", coupling, provenance())
-    # Hagood & von Flotow tuning of the RL circuit (DESIGN.md §4)
+    # Hagood & von Flotow tuning of the RL circuit (J. Sound Vib. 146 (1991) 243-268)
     delta, r = np.sqrt(1 + K2), np.sqrt(2 * K2) / (1 + K2)
     R, L = r / (CS * wE), 1 / (CS * (delta * wE) ** 2)
     write_json(d / "base.json", {"scenario": "base", "paper_case": 0, "patches": False,

@@ -72,7 +72,8 @@ def imported(path: Path) -> set[str]:
 
 def data_files(path: Path) -> list[Path]:
     """Return the data files a module declares it reads: its module-level literal
-    ``DATA_FILES = ("params/....toml", ...)`` (paths relative to the repository)."""
+    ``DATA_FILES = ("params/....toml", ...)`` (paths relative to the repository).
+    """
     for node in ast.parse(path.read_text(), filename=str(path)).body:
         if isinstance(node, ast.Assign) and any(
             isinstance(t, ast.Name) and t.id == "DATA_FILES" for t in node.targets
@@ -83,7 +84,8 @@ def data_files(path: Path) -> list[Path]:
 
 def closure(modules: list[str]) -> list[Path]:
     """Return the files of ``modules``, of everything they import, transitively, and the
-    data files those modules declare (``DATA_FILES``)."""
+    data files those modules declare (``DATA_FILES``).
+    """
     todo, seen = list(modules), set()
     while todo:
         name = todo.pop()

@@ -223,7 +223,8 @@ def eigh_shift_invert(K: sp.spmatrix, M: sp.spmatrix, k: int, sigma: float,
     if solve is None:
         solve = factorize(K - sigma * M, solver, spd=(sigma < 0) if spd is None else spd)
     op = spla.LinearOperator((n, n), matvec=solve, dtype=float)
-    lam, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, OPinv=op, which="LM", tol=tol)
+    v0 = np.random.default_rng(0).standard_normal(n)  # fixed start: reproducible runs
+    lam, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, OPinv=op, which="LM", tol=tol, v0=v0)
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
     norms = np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))

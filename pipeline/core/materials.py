@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.core.errors import ParameterError
-from pipeline.core.paths import PARAMS
 from pipeline.core.params import Spec, flatten, read_toml, validate
+from pipeline.core.paths import PARAMS
 
 MATERIALS = PARAMS / "materials.toml"
 DATA_FILES = ("params/materials.toml",)  # read by every user of this module (Make prerequisite)

@@ -13,10 +13,12 @@ n undefined = −1) get 1e-2, like the n = 1 modes that the axle and hub
 dominate; rigid-body modes get 0.
 
 Input: the label (n, family) of a mode (pipeline.modal.classify). Output: ζ.
-Used by the axisymmetric and the 3D models and by the piezo stage.
+Used by the axisymmetric and the 3D models, the piezo stage and the scenarios.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 ZETA_EQ1 = {0: 1e-3, 1: 1e-2}  # eq 1 (η read as ζ) for n = 0 and n = 1
 ZETA_EQ1_HIGH = 1e-4  # eq 1, n >= 2
@@ -30,3 +32,8 @@ def damping_ratio(n: int, family: str) -> float:
     if family == "axle" or n < 0:
         return ZETA_AXLE
     return ZETA_EQ1.get(n, ZETA_EQ1_HIGH)
+
+
+def damping_ratios(n_nc, family) -> np.ndarray:
+    """Return ζ of every mode, given their nodal circles and families (eq 1; module card)."""
+    return np.array([damping_ratio(int(n), str(f)) for n, f in zip(n_nc, family, strict=True)])

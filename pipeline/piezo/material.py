@@ -37,9 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.core.paths import PARAMS
 from pipeline.core.errors import ParameterError
 from pipeline.core.params import Spec, flatten, read_toml, validate
+from pipeline.core.paths import PARAMS
 
 EPS0_F_M = 8.8541878128e-12  # vacuum permittivity (F/m), CODATA 2018
 PIEZO = PARAMS / "piezo.toml"

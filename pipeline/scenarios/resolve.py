@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from pipeline.core.errors import ParameterError, ResultError
+from pipeline.modal.damping import damping_ratios
 from pipeline.piezo.fe import reduced_receptance
 from pipeline.scenarios.schema import Scenario
 
@@ -91,12 +92,6 @@ def _design(piezo: dict[str, Any], key: str, source: str, mode: tuple[int, int])
     return v
 
 
-def eq1_zeta(n_nc: np.ndarray, family: np.ndarray) -> np.ndarray:
-    """Modal damping of eq 1 (η read as ζ), as the piezo stage applies it to its modes."""
-    z = np.where(np.asarray(n_nc) == 0, 1e-3, np.where(np.asarray(n_nc) == 1, 1e-2, 1e-4))
-    return np.where(np.asarray(family).astype(str) == "rigid", 0.0, z)
-
-
 def paper_method_damping(coupling: dict[str, np.ndarray], R_ohm: np.ndarray, L_H: np.ndarray,
                          mode: tuple[int, int], n_freq: int = DAMPING_POINTS,
                          band: float = DAMPING_BAND) -> float:
@@ -111,7 +106,7 @@ def paper_method_damping(coupling: dict[str, np.ndarray], R_ohm: np.ndarray, L_H
         raise ResultError(f"results/piezo/coupling.npz: no axial mode ({m},{n})")
     j = int(cand[np.argmax(np.abs(phi[cand]))])          # the twin seen at the contact
     lam = (2 * np.pi * f) ** 2
-    zeta = eq1_zeta(coupling["n_nc"], fam)
+    zeta = damping_ratios(coupling["n_nc"], fam)  # eq 1, as the piezo stage applies it
     om = np.sqrt(lam)
     C = np.asarray(coupling["CS_matrix_F"] if "CS_matrix_F" in coupling
                    else np.diag(coupling["CS_F"]), float)
