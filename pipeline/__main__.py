@@ -25,7 +25,7 @@ from pipeline.core.errors import PipelineError
 # stage: what it does (the order is the DAG's: a stage imports only earlier ones)
 STAGES = {
     "modal": "meshes of the wheel(set), its modes (axisymmetric and 3D), Figs 0, 9, 10",
-    "piezo": "the wheel with piezo patches: K_ij, C^S, Theta, shunt design, Tables 5-8, Figs 7, 8, 12",
+    "piezo": "the wheel with piezo patches: K_ij, C^S, Theta, shunts, Tables 5-8, Figs 7, 8, 12",
     "scenarios": "shunt scenarios resolved to circuits and added damping; coupled wheel + circuits",
     "track": "UIC60 section, track receptances and their state space, Figs 1, 2, 11",
     "squeal": "contact, the transient squeal model, regimes, sweeps, Figs 13, 14a, 14c, 22-24",

@@ -147,7 +147,8 @@ def test_piston_on_axis_harmonic(coarse_piston, method):
     where it is within 20 dB of its maximum (the midpoint error is O((h/λ)²) ≈ 1-2 %)."""
     U = signals.upsample_factor(FS, 7080.0, 0.05)
     z = np.array([0.05, 0.1, 0.2, 0.4, 0.8, 1.5])
-    num, ex = piston.piston_harmonic_on_axis(coarse_piston, A_PISTON, 2000.0, z, RHO, C0, FS, U, method)
+    num, ex = piston.piston_harmonic_on_axis(coarse_piston, A_PISTON, 2000.0, z, RHO, C0, FS, U,
+                                             method)
     ok = ex > 0.1 * 2 * RHO * C0 * 1e-3
     assert ok.sum() >= 4
     assert np.max(np.abs(20 * np.log10(num[ok] / ex[ok]))) < 0.5

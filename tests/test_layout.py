@@ -16,7 +16,8 @@ from pipeline.core import deps
 ROOT = Path(__file__).resolve().parents[1]
 
 # The DAG's order: a module may import its own layer and the layers before it.
-LAYERS = ["core", "geometry", "modal", "piezo", "scenarios", "track", "squeal", "acoustic", "report"]
+LAYERS = ["core", "geometry", "modal", "piezo", "scenarios", "track", "squeal", "acoustic",
+          "report"]
 MAX_FILE_LINES = 600
 MAX_FUNCTION_LINES = 80
 LONG_REASON = "# long:"  # a longer function states why in a comment with this prefix
@@ -65,9 +66,11 @@ def test_imports_at_the_top():
             if isinstance(node, (ast.Import, ast.ImportFrom)) and id(node) not in top:
                 names = [a.name for a in node.names] if isinstance(node, ast.Import) else [
                     node.module or "."]
-                repo = getattr(node, "level", 0) > 0 or any(n.split(".")[0] in deps.PACKAGES for n in names)
-                if repo or LONG_REASON.replace("long", "lazy") not in lines[node.lineno - 1]:
-                    bad.append(f"{f.relative_to(ROOT)}:{node.lineno}: {lines[node.lineno - 1].strip()}")
+                repo = getattr(node, "level", 0) > 0 or any(
+                    n.split(".")[0] in deps.PACKAGES for n in names)
+                line = lines[node.lineno - 1]
+                if repo or "# lazy:" not in line:
+                    bad.append(f"{f.relative_to(ROOT)}:{node.lineno}: {line.strip()}")
     assert not bad, "imports inside functions:\n" + "\n".join(bad)
 
 
@@ -106,7 +109,8 @@ def test_every_action_has_its_modules_as_prerequisites():
         "import importlib, sys, json, pipeline.__main__ as m\n"
         "s, mod = sys.argv[1], sys.argv[2]\n"
         "importlib.import_module(f'pipeline.{s}.cli'); importlib.import_module(mod)\n"
-        "print(json.dumps(sorted(getattr(x, '__file__', '') or '' for x in list(sys.modules.values()))))\n"
+        "files = [getattr(x, '__file__', '') or '' for x in list(sys.modules.values())]\n"
+        "print(json.dumps(sorted(files)))\n"
     )
     import json
 

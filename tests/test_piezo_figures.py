@@ -17,10 +17,10 @@ def _results(d):
         we, K2 = 2 * math.pi * f0, 0.01
         R, L = shunt.RL_shunt(1e-7, we, K2)
 
-        def h(z):
+        def h(z, w=w, we=we, K2=K2):
             return shunt.single_mode_receptance(w, we, K2, z, zeta=1e-3, C=1e-7)
 
-        H = h(lambda x: R + 1j * x * L)
+        H = h(lambda x, R=R, L=L: R + 1j * x * L)
         arrays.update({f"w_{key}": w, f"H_case{case}_{key}": H, f"undamped_H_{key}": H,
                        f"short_H_{key}": h(0.0), f"open_H_{key}": h(1e12),
                        f"full_f_hz_{key}": np.array([f0]), f"full_H_{key}": H[[150]],

@@ -48,9 +48,11 @@ def compare_json(a, b, rtol: float, where: str, out: list[str]) -> int:
         if len(a) != len(b):
             out.append(f"{where}: length {len(a)} vs {len(b)}")
             return 1
-        return sum(compare_json(x, y, rtol, f"{where}[{i}]", out) for i, (x, y) in enumerate(zip(a, b)))
+        return sum(compare_json(x, y, rtol, f"{where}[{i}]", out)
+                   for i, (x, y) in enumerate(zip(a, b, strict=True)))
     num = (int, float)
-    if isinstance(a, num) and isinstance(b, num) and not isinstance(a, bool) and not isinstance(b, bool):
+    numbers = isinstance(a, num) and isinstance(b, num)
+    if numbers and not isinstance(a, bool) and not isinstance(b, bool):
         fa, fb = float(a), float(b)
         if math.isnan(fa) and math.isnan(fb):
             return 1
@@ -109,7 +111,8 @@ def compare_trees(ref: Path, new: Path, rtol: float) -> tuple[int, int, list[str
 
 def main(argv: list[str] | None = None) -> int:
     """Command line; exit code 1 when any value disagrees."""
-    ap = argparse.ArgumentParser(prog="python -m pipeline.core.compare", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m pipeline.core.compare",
+                                 description=__doc__.split("\n")[0])
     ap.add_argument("ref", type=Path, help="the reference results folder")
     ap.add_argument("new", type=Path, help="the results folder to check")
     ap.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")

@@ -71,8 +71,10 @@ def imported(path: Path) -> set[str]:
 
 
 def data_files(path: Path) -> list[Path]:
-    """Return the data files a module declares it reads: its module-level literal
-    ``DATA_FILES = ("params/....toml", ...)`` (paths relative to the repository).
+    """Return the data files a module declares it reads.
+
+    They are its module-level literal ``DATA_FILES = ("params/....toml", ...)`` (paths
+    relative to the repository).
     """
     for node in ast.parse(path.read_text(), filename=str(path)).body:
         if isinstance(node, ast.Assign) and any(
@@ -83,8 +85,9 @@ def data_files(path: Path) -> list[Path]:
 
 
 def closure(modules: list[str]) -> list[Path]:
-    """Return the files of ``modules``, of everything they import, transitively, and the
-    data files those modules declare (``DATA_FILES``).
+    """Return the files of ``modules`` and of everything they import, transitively.
+
+    The data files those modules declare (``DATA_FILES``) are included.
     """
     todo, seen = list(modules), set()
     while todo:

@@ -346,7 +346,7 @@ def _ritz_check(Hs, R, j0, d, nu_min, tol, n_above):
 
 
 def _rayleigh_ritz(K, M, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Final Rayleigh-Ritz on span(X) with (K, M), sorted ascending.
+    """Return the Rayleigh-Ritz pairs of (K, M) on span(X), sorted ascending.
 
     Gives exact M-orthonormality and the Rayleigh quotients λ = xᵀKx (accurate to the
     square of the residual).

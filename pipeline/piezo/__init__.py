@@ -1,4 +1,4 @@
-"""The piezo stage: the wheel with 2 x 15 PZT patches, K_ij, C^S, Θ, shunts, Tables 5-8, Figs 7, 8, 12.
+"""The piezo stage: the wheel with 2 x 15 PZT patches, K_ij, C^S, Θ, shunts, Tables 5-8.
 
 Layers inside the package point one way: material, fe (coupled FE and the
 reduced model), harmonic (cyclic reduction), fullfe (shunted full FE), cyclic

@@ -332,7 +332,7 @@ def full_fe_receptance(a: pf.Assembled, geo: dict, omega: np.ndarray, Y,
 
 @dataclass
 class BlochSamples:
-    """Section samples of full-ring modes, in the form pipeline.modal.harmonics.classify_modes takes.
+    """Return section samples of full-ring modes, as pipeline.modal.harmonics.classify_modes takes.
 
     ``harmonics(u, m_max)``: u (3, p, 3N, n) are the cylindrical samples
     (:attr:`Ring.samples`) at 3N equally spaced angles.
@@ -343,5 +343,5 @@ class BlochSamples:
     weight: np.ndarray
 
     def harmonics(self, u: np.ndarray, m_max: int):
-        """Return (energy, z) of the θ-Fourier series (pipeline.modal.harmonics.fourier_harmonics)."""
+        """Return (energy, z) of the θ-Fourier series (modal.harmonics.fourier_harmonics)."""
         return fourier_harmonics(u, self.weight, m_max)

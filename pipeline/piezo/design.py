@@ -101,7 +101,7 @@ def k2_table(ring, groups: dict, f_s: np.ndarray, f_o: np.ndarray, C_eff: np.nda
 
 
 def polarity(ring, kdata: dict, back_polarity: float) -> dict:
-    """Return the polarity check: do the front and back charges of (2,0) add?"""
+    """Return the polarity check (do the front and back charges of (2,0) add?)."""
     i20 = kdata[(2, 0)]["idx"][0]
     qf = ring.q_front[i20]
     qb = ring.q_back[i20] * float(back_polarity)

@@ -111,7 +111,7 @@ def table8(model: ReducedModel, kdata: dict, design: dict, theta_c: np.ndarray):
 
 
 def full_fe_frequencies(c: dict, fs: float, points: int) -> np.ndarray:
-    """Return the full-FE check frequencies (Hz) of curve ``c`` around target ``fs`` (module card)."""
+    """Return the full-FE check frequencies (Hz) of curve ``c`` around target ``fs``."""
     Hu = np.abs(c["case_undamped"])
     f = c["f_hz"]
     near = (f > 0.95 * fs) & (f < 1.05 * fs)

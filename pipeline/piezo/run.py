@@ -183,7 +183,7 @@ def stage(wheel_toml: str | Path, piezo_toml: str | Path, output: str | Path,
 
 
 def add_solve_arguments(ap: argparse.ArgumentParser) -> None:
-    """The model and solver options shared by ``run`` and ``bench``."""
+    """Add the model and solver options shared by ``run`` and ``bench``."""
     ap.add_argument("--wheel", default="geometry/wheel.toml", help="geometry/wheel.toml")
     ap.add_argument("--piezo", default="params/piezo.toml", help="params/piezo.toml")
     ap.add_argument("--mesh", default=str(MESH_TOML), help="params/piezo_mesh.toml (h = 1 sizes)")
