@@ -1,5 +1,6 @@
 """Scenario comparison, its figures and the report (pipeline.report) on a synthetic results tree."""
 
+import ast
 import re
 import shutil
 import subprocess
@@ -170,7 +171,7 @@ note = "n"
     assert "- missing: not computed yet" in text
 
 
-def test_paper_values_file_is_complete_and_only_read_by_the_report():
+def test_paper_values_file_is_complete_and_read_only_where_declared():
     rows = load_paper_values(ROOT / "params" / "paper_values.toml")
     assert len(rows) >= 20
     names = {r["name"] for r in rows}
@@ -178,10 +179,23 @@ def test_paper_values_file_is_complete_and_only_read_by_the_report():
     # Table 7 and 8 fully present
     assert sum(r["where"] == "Table 8" for r in rows) == 8
     assert sum(r["where"] == "Table 7" for r in rows) == 5
-    # references only: no module outside the report stage reads the file
+    # references only: besides the report, only the piezo stage's side-by-side tables and
+    # the modal calibration's declared targets read the file (its header says so); any
+    # other module may name it in a docstring, never open it
+    readers = {"pipeline/piezo/paper.py", "pipeline/modal/knobs.py"}
     for py in (ROOT / "pipeline").rglob("*.py"):
-        if "report" not in py.relative_to(ROOT / "pipeline").parts:
-            assert "paper_values" not in py.read_text(), py.name
+        rel = str(py.relative_to(ROOT))
+        if "report" in py.relative_to(ROOT / "pipeline").parts or rel in readers:
+            continue
+        tree = ast.parse(py.read_text())
+        docs = {id(n.body[0].value) for n in ast.walk(tree)
+                if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)) and n.body
+                and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+        code = [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+                and isinstance(n.value, str) and id(n) not in docs]
+        assert not any("paper_values" in c for c in code), rel
+    header = (ROOT / "params" / "paper_values.toml").read_text()[:1200]
+    assert "pipeline/piezo/paper.py" in header and "modal-calibrate" in header
 
 
 def test_paper_values_entries_are_checked(tmp_path):
