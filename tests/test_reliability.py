@@ -286,6 +286,25 @@ def test_changing_the_wheel_geometry_reruns_all_but_the_track(tmp_path):
     assert not any(f.startswith("track/") for f in first | later), sorted(first | later)
 
 
+def test_editing_a_figure_module_redraws_only_that_figure(tmp_path):
+    """Figures apart from solves, at the make level: on an up-to-date tree, a newer figure
+    module makes make redraw its figure (of both operating cases) and the report, nothing
+    else. One figure module per stage."""
+    r = _fake_tree(tmp_path)
+    cases = {"pipeline/modal/fig09_axial_modes.py": "fig09_axial_modes",
+             "pipeline/piezo/fig07_shunted_response.py": "fig07_shunted_response",
+             "pipeline/track/fig11_track_mobility.py": "fig11_track_mobility",
+             "pipeline/squeal/fig13_velocity.py": "fig13_velocity_time",
+             "pipeline/acoustic/fig15.py": "fig15_spl_maps",
+             "pipeline/report/fig21.py": "fig21_coupled_vs_added_damping"}
+    for module, figure in cases.items():
+        assert (ROOT / module).is_file(), module
+        redo = _would_remake(r, module)
+        figs = {f for f in redo if f.startswith("figures/")}
+        assert figs and all(Path(f).name.startswith(figure) for f in figs), (module, sorted(redo))
+        assert redo - figs <= {"report.md", "report.html"}, (module, sorted(redo - figs))
+
+
 def test_make_j2_has_no_target_written_by_two_rules():
     out = subprocess.run(["make", "-n", "-j2", "R=/nonexistent/results", "help"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)
