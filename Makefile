@@ -1,8 +1,9 @@
 # wheelsqueal: the pipeline as a Make DAG. `make help` lists the targets.
 #
-# Every result is a file; its prerequisites are the stage script, the shared
-# modules it imports and its input files, so editing a geometry file rebuilds
-# exactly what depends on it. Stage rules live in mk/<stage>.mk, one per stage.
+# Every result is a file; its prerequisites are the source files its command imports
+# (derived, see DEPS_MK below) and its input files, so editing a geometry file or a
+# module rebuilds exactly what depends on it. Stage rules live in mk/<stage>.mk, one
+# per stage, and mk/cases/ (the chain built once per operating case).
 
 SHELL := /bin/bash
 # No .DELETE_ON_ERROR: every stage validates its inputs and computes everything
@@ -20,12 +21,6 @@ PY     := $(VENV)/bin/python
 ENV    := $(VENV)/.installed
 R      := results
 FIG    := $(R)/figures
-
-# Modules every stage imports.
-COMMON := pipeline/__init__.py pipeline/core/io.py pipeline/core/params.py pipeline/core/errors.py \
-          pipeline/core/cli.py pipeline/core/progress.py pipeline/core/contracts.py pipeline/core/materials.py \
-          pipeline/core/parallel.py pipeline/core/linalg.py \
-          params/materials.toml
 
 # Prerequisites derived from the imports: SRC.<stage>.<action> lists the source files the
 # command `python -m pipeline <stage> <action>` runs (pipeline/core/deps.py). Regenerated
