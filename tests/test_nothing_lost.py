@@ -18,6 +18,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import psutil
 import pytest
 from test_squeal import modes_dict, track_dict
@@ -151,3 +152,31 @@ def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     bad = _make(tree, "-o", str(r / "modal" / "modes.npz"), str(r / "squeal" / "summary.json"))
     assert bad.returncode != 0 and "truncated" in bad.stdout + bad.stderr
     assert _snapshot(outs) == good
+
+
+def test_acoustic_group_survives_bad_input_and_ctrl_c(tree):
+    """The acoustic baseline group (spectrum, maps, its summary, the stage summary) on the
+    synthetic wheel's transient: a bad acoustic input and a Ctrl-C leave it intact."""
+    r = tree.parent / "results"
+    modes = modes_dict()
+    # a small radiating ring (a few hundred panels), so that the stage runs in seconds
+    modes["surf_u"] = np.full_like(modes["surf_u"], 1e-3)
+    modes["surf_r"] = np.full_like(modes["surf_r"], 0.3)
+    modes["surf_len"] = np.full_like(modes["surf_len"], 0.005)
+    io.write_npz(r / "modal" / "modes.npz", modes, io.provenance())
+    io.write_npz(r / "track" / "statespace.npz", track_dict(), io.provenance())
+    old = ["-o", str(r / "modal" / "modes.npz"), "-o", str(r / "track" / "statespace.npz")]
+    response = r / "squeal" / "baseline" / "response.npz"
+    assert _make(tree, *old, str(response)).returncode == 0
+    old += ["-o", str(response)]
+    base = r / "acoustic" / "baseline"
+    outs = [base / f for f in ("spectrum_1m.npz", "maps.npz", "summary.json")]
+    outs += [r / "acoustic" / "summary.json"]
+    acoustic = tree / "params" / "acoustic.toml"
+
+    def longer():  # a valid edit: finer maps, so that Ctrl-C lands mid-run
+        _edit(acoustic, "n_grid = 51 ", "n_grid = 301 ")
+
+    _trials(tree, str(r / "acoustic" / "summary.json"), outs, "pipeline acoustic run",
+            lambda: _edit(acoustic, "near_distance_m = 0.1", "near_distance_m = -0.1"), longer,
+            extra=old)
