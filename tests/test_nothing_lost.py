@@ -162,7 +162,7 @@ def test_acoustic_group_survives_bad_input_and_ctrl_c(tree):
     # a small radiating ring (a few hundred panels), so that the stage runs in seconds
     modes["surf_u"] = np.full_like(modes["surf_u"], 1e-3)
     modes["surf_r"] = np.full_like(modes["surf_r"], 0.3)
-    modes["surf_len"] = np.full_like(modes["surf_len"], 0.005)
+    modes["surf_len"] = np.full_like(modes["surf_len"], 0.05)
     io.write_npz(r / "modal" / "modes.npz", modes, io.provenance())
     io.write_npz(r / "track" / "statespace.npz", track_dict(), io.provenance())
     old = ["-o", str(r / "modal" / "modes.npz"), "-o", str(r / "track" / "statespace.npz")]
@@ -175,7 +175,7 @@ def test_acoustic_group_survives_bad_input_and_ctrl_c(tree):
     acoustic = tree / "params" / "acoustic.toml"
 
     def longer():  # a valid edit: finer maps, so that Ctrl-C lands mid-run
-        _edit(acoustic, "n_grid = 51 ", "n_grid = 301 ")
+        _edit(acoustic, "n_grid = 51 ", "n_grid = 401 ")
 
     _trials(tree, str(r / "acoustic" / "summary.json"), outs, "pipeline acoustic run",
             lambda: _edit(acoustic, "near_distance_m = 0.1", "near_distance_m = -0.1"), longer,

@@ -17,19 +17,23 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
-SKIP_KEYS = ("_provenance", "__provenance__")
+# provenance, and the checksum of an NPZ payload (its arrays are compared one by one, and
+# an added array changes the checksum without changing any existing one)
+SKIP_KEYS = ("_provenance", "__provenance__", "__payload_sha256__")
 # keys that measure the machine, not the physics
 SKIP_KEY_PARTS = ("wall_s", "wall", "peak_rss", "rss_gb", "load_average", "elapsed", "cpu_s",
                   "seconds", "timestamp", "created")
+TIMING = re.compile(r"(^|_)(assemble|solve|build|full_fe)_s$")  # stage timings (s)
 
 
 def _skip(key: str) -> bool:
-    return key in SKIP_KEYS or any(p in key for p in SKIP_KEY_PARTS)
+    return key in SKIP_KEYS or any(p in key for p in SKIP_KEY_PARTS) or bool(TIMING.search(key))
 
 
 def compare_json(a, b, rtol: float, where: str, out: list[str]) -> int:
