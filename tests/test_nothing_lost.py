@@ -154,29 +154,35 @@ def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     assert _snapshot(outs) == good
 
 
-def test_acoustic_group_survives_bad_input_and_ctrl_c(tree):
+def test_acoustic_group_survives_a_bad_acoustic_input(tree):
     """The acoustic baseline group (spectrum, maps, its summary, the stage summary) on the
-    synthetic wheel's transient: a bad acoustic input and a Ctrl-C leave it intact."""
+    synthetic wheel's transient: a bad acoustic input leaves it byte-identical, and make
+    -q says it must rerun. (Ctrl-C is tried on the track and squeal groups: this stage
+    runs in well under a second on the synthetic wheel.)"""
     r = tree.parent / "results"
     modes = modes_dict()
-    # a small radiating ring (a few hundred panels), so that the stage runs in seconds
-    modes["surf_u"] = np.full_like(modes["surf_u"], 1e-3)
+    modes["surf_u"] = np.full_like(modes["surf_u"], 1e-3)  # a small radiating ring
     modes["surf_r"] = np.full_like(modes["surf_r"], 0.3)
-    modes["surf_len"] = np.full_like(modes["surf_len"], 0.05)
+    modes["surf_len"] = np.full_like(modes["surf_len"], 0.005)
     io.write_npz(r / "modal" / "modes.npz", modes, io.provenance())
     io.write_npz(r / "track" / "statespace.npz", track_dict(), io.provenance())
     old = ["-o", str(r / "modal" / "modes.npz"), "-o", str(r / "track" / "statespace.npz")]
     response = r / "squeal" / "baseline" / "response.npz"
     assert _make(tree, *old, str(response)).returncode == 0
     old += ["-o", str(response)]
+    goal = str(r / "acoustic" / "summary.json")
     base = r / "acoustic" / "baseline"
     outs = [base / f for f in ("spectrum_1m.npz", "maps.npz", "summary.json")]
     outs += [r / "acoustic" / "summary.json"]
+    assert _make(tree, *old, goal).returncode == 0
+    good = _snapshot(outs)
+    assert _make(tree, *old, "-q", goal).returncode == 0
     acoustic = tree / "params" / "acoustic.toml"
-
-    def longer():  # a valid edit: finer maps, so that Ctrl-C lands mid-run
-        _edit(acoustic, "n_grid = 51 ", "n_grid = 401 ")
-
-    _trials(tree, str(r / "acoustic" / "summary.json"), outs, "pipeline acoustic run",
-            lambda: _edit(acoustic, "near_distance_m = 0.1", "near_distance_m = -0.1"), longer,
-            extra=old)
+    for bad_edit in (("near_distance_m = 0.1", "near_distance_m = -0.1"),
+                     ("t_end_s = 0.8", "t_end_s = 5.0")):  # a window past the record's end
+        restore = _edit(acoustic, *bad_edit)
+        bad = _make(tree, *old, goal)
+        assert bad.returncode != 0 and "error" in (bad.stdout + bad.stderr).lower(), bad_edit
+        assert _snapshot(outs) == good, bad_edit
+        assert _make(tree, *old, "-q", goal).returncode != 0
+        restore()
