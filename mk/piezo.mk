@@ -22,7 +22,7 @@ PIEZO_OUT   := $(R)/piezo/coupling.npz $(R)/piezo/response.npz $(R)/piezo/tables
 
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(PIEZO_OUT)
-$(PIEZO_OUT) &: $(PIEZO_PARAMS) $(SRC.piezo.run) | $(ENV) ## piezo wheel: K^2, C^S, Theta, Table 7/8, full-FE check
+$(PIEZO_OUT) &: $(PIEZO_PARAMS) $(SRC.piezo.run) | $(ENV)
 	nice $(PIPE) piezo run $(PIEZO_MODEL) --full-fe-points $(PIEZO_FULL_FE_POINTS) \
 	  --out $(R)/piezo/coupling.npz
 
