@@ -100,31 +100,59 @@ def _generated() -> dict[str, set[str]]:
     return out
 
 
+# One process imports the heavy third-party packages once, then forks a child per action
+# that imports only that action (its stage's cli.py and its module) and reports the
+# repository files Python loaded: a fresh interpreter per action would cost seconds each.
+PROBE = """
+import importlib, json, os, sys
+import numpy, scipy.sparse, scipy.sparse.linalg, scipy.linalg, scipy.signal, scipy.special
+import skfem, meshio, gmsh, numba, psutil, dask, distributed, markdown_it
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot
+import pipeline.__main__
+before = set(sys.modules)
+out = {}
+for line in sys.stdin:
+    stage, action, module = line.split()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(r)
+        importlib.import_module(f"pipeline.{stage}.cli")
+        importlib.import_module(module)
+        files = [getattr(m, "__file__", "") or "" for m in list(sys.modules.values())]
+        os.write(w, json.dumps(files).encode())
+        os._exit(0)
+    os.close(w)
+    with os.fdopen(r) as f:
+        out[f"{stage}.{action}"] = json.loads(f.read() or "[]")
+    os.waitpid(pid, 0)
+print(json.dumps(out))
+"""
+
+
 def test_every_action_has_its_modules_as_prerequisites():
     """An independent check of the derived prerequisites: the modules Python actually
     loads for each action are all in SRC.<stage>.<action>."""
-    gen = _generated()
-    assert gen, "no stage defines ACTIONS"
-    probe = (
-        "import importlib, sys, json, pipeline.__main__ as m\n"
-        "s, mod = sys.argv[1], sys.argv[2]\n"
-        "importlib.import_module(f'pipeline.{s}.cli'); importlib.import_module(mod)\n"
-        "files = [getattr(x, '__file__', '') or '' for x in list(sys.modules.values())]\n"
-        "print(json.dumps(sorted(files)))\n"
-    )
     import json
 
+    gen = _generated()
+    assert gen, "no stage defines ACTIONS"
+    todo = [(s, a, m) for s, t in deps.stage_actions().items() for a, (m, _) in t.items()]
+    out = subprocess.run([sys.executable, "-c", PROBE], cwd=ROOT, capture_output=True,
+                         text=True, check=True,
+                         input="".join(f"{s} {a} {m}\n" for s, a, m in todo)).stdout
+    loaded = json.loads(out)
+    assert set(loaded) == {f"{s}.{a}" for s, a, _ in todo}
     bad = []
-    for stage, table in deps.stage_actions().items():
-        for action, (module, _) in table.items():
-            out = subprocess.run([sys.executable, "-c", probe, stage, module], cwd=ROOT,
-                                 capture_output=True, text=True, check=True).stdout
-            loaded = {str(Path(p).resolve().relative_to(ROOT)) for p in json.loads(out)
-                      if p and Path(p).resolve().is_relative_to(ROOT / "pipeline")
-                      or p and Path(p).resolve().is_relative_to(ROOT / "geometry")}
-            missing = loaded - gen[f"{stage}.{action}"]
-            if missing:
-                bad.append(f"{stage} {action}: {sorted(missing)}")
+    for name, paths in loaded.items():
+        assert paths, f"{name}: the probe loaded nothing"
+        files = {str(Path(p).resolve().relative_to(ROOT)) for p in paths if p and any(
+            Path(p).resolve().is_relative_to(ROOT / d) for d in deps.PACKAGES)}
+        missing = files - gen[name]
+        if missing:
+            bad.append(f"{name}: {sorted(missing)}")
     assert not bad, "\n".join(bad)
 
 
