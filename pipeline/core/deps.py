@@ -16,7 +16,9 @@ file is rewritten only when its content changes, so Make does not restart.
 from __future__ import annotations
 
 import ast
+import hashlib
 import sys
+from functools import cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -42,12 +44,25 @@ def module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def imported(path: Path) -> set[str]:
+@cache
+def _tree(path: Path) -> ast.Module:
+    """Return the parsed module (each file is parsed once per run)."""
+    return ast.parse(path.read_text(), filename=str(path))
+
+
+@cache
+def module_file_cached(name: str) -> Path | None:
+    """Return :func:`module_file` of ``name``, remembered."""
+    return module_file(name)
+
+
+@cache
+def imported(path: Path) -> frozenset[str]:
     """Return the repository modules that ``path`` imports (anywhere in the file)."""
     me = module_name(path)
     pkg = me if path.name == "__init__.py" else me.rpartition(".")[0]
     out: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+    for node in ast.walk(_tree(path)):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -65,9 +80,9 @@ def imported(path: Path) -> set[str]:
                 continue
             parts = name.split(".")
             for i in range(1, len(parts) + 1):  # a.b.c imports a, a.b and a.b.c
-                if module_file(".".join(parts[:i])) is not None:
+                if module_file_cached(".".join(parts[:i])) is not None:
                     out.add(".".join(parts[:i]))
-    return out
+    return frozenset(out)
 
 
 def data_files(path: Path) -> list[Path]:
@@ -76,7 +91,7 @@ def data_files(path: Path) -> list[Path]:
     They are its module-level literal ``DATA_FILES = ("params/....toml", ...)`` (paths
     relative to the repository).
     """
-    for node in ast.parse(path.read_text(), filename=str(path)).body:
+    for node in _tree(path).body:
         if isinstance(node, ast.Assign) and any(
             isinstance(t, ast.Name) and t.id == "DATA_FILES" for t in node.targets
         ):
@@ -133,10 +148,30 @@ def render() -> str:
     return "\n".join(lines) + "\n"
 
 
+def fingerprint() -> str:
+    """Return a digest of every source file's path, size and modification time.
+
+    When it is the one recorded in the output, nothing can have changed and nothing
+    is parsed.
+    """
+    h = hashlib.sha256()
+    for f in sorted([*ROOT.glob("pipeline/**/*.py"), *ROOT.glob("geometry/*.py")]):
+        st = f.stat()
+        h.update(f"{f.relative_to(ROOT)} {st.st_size} {st.st_mtime_ns}\n".encode())
+    return h.hexdigest()
+
+
 def main(argv: list[str]) -> int:
-    """Write the variables to argv[0] when they changed."""
+    """Write the variables to argv[0] when the sources changed.
+
+    Otherwise it returns in a fraction of a second: make runs this on every invocation.
+    """
     out = Path(argv[0])
-    text = render()
+    stamp = f"# sources {fingerprint()}"
+    if out.exists() and out.read_text().split("\n", 2)[1:2] == [stamp]:
+        return 0
+    lines = render().split("\n", 1)
+    text = f"{lines[0]}\n{stamp}\n{lines[1]}"
     if not out.exists() or out.read_text() != text:
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = out.with_name(out.name + ".part")
