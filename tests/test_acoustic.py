@@ -11,6 +11,7 @@ import sys
 
 import numpy as np
 import pytest
+from reads import recording
 
 from pipeline.__main__ import main as pipeline_main
 from pipeline.acoustic import bands, field, piston, radiator, rayleigh, settings, signals
@@ -493,3 +494,21 @@ def test_summary_json_is_flat(tmp_path):
     s = json.loads((tmp_path / "acoustic" / "baseline" / "summary.json").read_text())
     assert all(not isinstance(v, (list, dict)) for k, v in s.items() if k != "_provenance")
     assert bands.band_index(363.0) == bands.band_index(400.0)
+
+
+def test_every_acoustic_key_the_schema_validates_is_read(tmp_path, monkeypatch):
+    """The spectrum-and-maps run and the Fig 20 comparison read every validated key."""
+    from pipeline.acoustic import compare as compare_mod
+    from pipeline.acoustic import run as run_mod
+
+    seen = set()
+    for mod in (run_mod, compare_mod):
+        monkeypatch.setattr(mod, "load_params", recording(settings.load_params, seen))
+    amps = (1.0, 0.0, 3.0, 2.0, 0.0)
+    modes, mp, rp = _write_inputs(tmp_path, amps)
+    _, _, rp2 = _write_inputs(tmp_path, amps, scale=0.5, name="case")
+    pp = _params(tmp_path)
+    run(mp, rp, tmp_path / "acoustic" / "baseline", pp, summary_path=None)
+    compare(mp, rp, rp2, tmp_path / "cmp.npz", pp)
+    unread = set(settings.SCHEMA) - seen
+    assert not unread, sorted(unread)

@@ -7,6 +7,7 @@ the provenance of what the squeal stage writes.
 
 import numpy as np
 import pytest
+from reads import recording
 from test_squeal import files, modes_dict, table1_params, track_dict  # noqa: F401  (fixtures)
 
 from pipeline.core import io
@@ -183,31 +184,18 @@ def test_the_paper_case_is_a_declared_calibration_inside_polachs_range():
     assert lo <= k <= hi
 
 
-class _Reads(dict):
-    """A parameter dict that records which keys the code reads."""
-
-    seen: set = set()
-
-    def __getitem__(self, k):
-        _Reads.seen.add(k)
-        return super().__getitem__(k)
-
-    def get(self, k, default=None):
-        _Reads.seen.add(k)
-        return super().get(k, default)
-
 
 #: keys the squeal stage validates but only the report reads (Table 1 context, shown beside ours)
 REPORT_ONLY = {"curving.curve_radius_m"}
 
 
 def test_every_curving_key_the_schema_validates_is_read(files, tmp_path, monkeypatch):  # noqa: F811
-    orig = sq_inputs.with_contact_point
-    _Reads.seen = set()
-    monkeypatch.setattr(sq_inputs, "with_contact_point", lambda *a, **k: _Reads(orig(*a, **k)))
+    seen = set()
+    monkeypatch.setattr(sq_inputs, "with_contact_point",
+                        recording(sq_inputs.with_contact_point, seen))
     sq_run.run_scenario(files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS,
                         tmp_path / "run")
-    unread = set(sq_inputs.SCHEMA) - _Reads.seen - REPORT_ONLY
+    unread = set(sq_inputs.SCHEMA) - seen - REPORT_ONLY
     assert not unread, sorted(unread)
     for k in REPORT_ONLY:  # and the report does show it
         shown = (sq_inputs.PARAMS.parent / "paper_values.toml").read_text()

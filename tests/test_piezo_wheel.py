@@ -8,22 +8,55 @@ import json
 
 import numpy as np
 import pytest
+from reads import Reads, recording
+
+from geometry import patches as gp
+from pipeline.piezo import material as pm
+
+#: the keys of params/piezo.toml and params/piezo_mesh.toml the stage read (filled by the fixture)
+SEEN: set = set()
 
 
 @pytest.fixture(scope="module", params=[
     pytest.param("cyclic"), pytest.param("full", marks=pytest.mark.slow)])
 def summary(request, tmp_path_factory):
-    from pipeline.piezo import run as piezo
-
     d = tmp_path_factory.mktemp("pz")
     out = d / "piezo" / "coupling.npz"
-    if request.param == "cyclic":
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(pm, "load", recording(pm.load, SEEN))
+        mp.setattr(gp, "load_mesh", recording(gp.load_mesh, SEEN))
+        _run_stage(request.param, out)
+    return json.loads((d / "piezo" / "summary.json").read_text())
+
+
+def _run_stage(kind, out):
+    from pipeline.piezo import run as piezo
+
+    if kind == "cyclic":
         piezo.stage("geometry/wheel.toml", "params/piezo.toml", out, h_scale=6.0, cyclic=True,
                    modes_per_harmonic=5, full_fe_points=2, workers=2)
     else:
         piezo.stage("geometry/wheel.toml", "params/piezo.toml", out, h_scale=4.0, n_modes=40,
                    full_fe_points=3, cyclic=False)
-    return json.loads((d / "piezo" / "summary.json").read_text())
+
+
+#: validated keys the stage does not read with the shipped d31_source = "paper": the data
+#: set's d31 (read when d31_source = "dataset") and the data set's compliances and
+#: eps33 (the pure PZT-5A of pipeline.piezo.material.dataset_material, which the
+#: closed-form material tests use; the stage takes those constants from Table 5)
+ALTERNATIVES = {"material.dataset.d31_C_N", "material.dataset.eps33T_rel",
+                *(f"material.dataset.s{ij}E_m2_N" for ij in ("11", "12", "13", "33", "44"))}
+
+
+def test_every_piezo_key_the_schemas_validate_is_read(summary):
+    assert pm.load()["material.d31_source"] == "paper"
+    unread = (set(pm.SCHEMA) | set(gp.MESH_SCHEMA)) - SEEN
+    assert unread == ALTERNATIVES
+    seen = set()
+    values = Reads(pm.load(), seen=seen)
+    pm.from_params(values, "dataset")
+    pm.dataset_material(values)
+    assert ALTERNATIVES <= seen
 
 
 def test_reduced_model_reproduces_open_circuit(summary):

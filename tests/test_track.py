@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from reads import recording
 
 from pipeline.__main__ import main as pipe
 from pipeline.core import io, materials
@@ -410,28 +411,14 @@ def test_passive_fit_falls_back_to_the_nearest_passive_order(monkeypatch):
         fit.passive_fit(s, H, 6, 10, band, f[-1], "lat", "fit.n_poles_lateral")
 
 
-class _Reads(dict):
-    """A parameter dict that records which keys the code reads."""
-
-    seen: set = set()
-
-    def __getitem__(self, k):
-        _Reads.seen.add(k)
-        return super().__getitem__(k)
-
-    def get(self, k, default=None):
-        _Reads.seen.add(k)
-        return super().get(k, default)
-
 
 def test_every_track_key_the_schema_validates_is_read(monkeypatch):
     """The solve (and the finite-model check of the bench) read every validated key."""
     from pipeline.track import bench
 
-    orig = solve.load
-    _Reads.seen = set()
-    monkeypatch.setattr(solve, "load", lambda *a, **k: _Reads(orig(*a, **k)))
+    seen = set()
+    monkeypatch.setattr(solve, "load", recording(solve.load, seen))
     r = solve.compute(schema.TRACK)
     bench.bench_finite(r, n_freq=2)
-    unread = set(schema.SCHEMA) - _Reads.seen
+    unread = set(schema.SCHEMA) - seen
     assert not unread, sorted(unread)
