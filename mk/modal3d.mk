@@ -1,7 +1,9 @@
 # Stage modal3d: the full 3D P2-tetrahedra model of the free and the
 # hub-clamped wheel, classified with the axisymmetric model's classifier and
 # compared with it mode by mode; its h-convergence; the benchmark.
-# The 3D solves take minutes (hundreds of thousands of DOF): not part of `make test`.
+# The 3D solves take minutes and several GB (hundreds of thousands of DOF), and no figure
+# or table of `make all` reads them: they are a verification, run by `make verify`
+# (mk/verify.mk), which `make test` exercises on a coarse mesh.
 
 # The production 3D mesh is results/mesh/wheel_solid.msh (mk/mesh.mk), with the
 # [mesh] solid_* sizes of geometry/wheel.toml: chosen from `make convergence`
@@ -12,6 +14,8 @@ BENCH3D_H     ?= 0.02
 # times PARDISO's memory, too much beside the other jobs on a shared machine;
 # PARDISO is timed on both meshes.
 BENCH3D_SUPERLU_H ?= 0.03
+# Highest frequency of the 3D check (Hz); the coarse test of `make verify` lowers it.
+MODAL3D_FMAX  ?= 6000
 MODAL3D_IN    := $(R)/mesh/wheel_solid.msh $(R)/mesh/wheel_section.msh params/materials.toml
 MODAL3D_OUT   := $(R)/modal/modes_3d.npz $(R)/modal/modes_3d_clamped.npz $(R)/modal/modes_3d.vtu \
                  $(R)/modal/compare_axisym_3d.json $(R)/modal3d/summary.json
@@ -21,7 +25,7 @@ GROUPED += $(MODAL3D_OUT)
 $(MODAL3D_OUT) &: $(MODAL3D_IN) $(SRC.modal.solid3d) | $(ENV)
 	nice $(PIPE) modal solid3d --mesh $(R)/mesh/wheel_solid.msh \
 	  --section $(R)/mesh/wheel_section.msh --out $(R)/modal/modes_3d.npz \
-	  --vtu $(R)/modal/modes_3d.vtu --json $(R)/modal/compare_axisym_3d.json
+	  --vtu $(R)/modal/modes_3d.vtu --json $(R)/modal/compare_axisym_3d.json --fmax-hz $(MODAL3D_FMAX)
 
 modal3d: $(MODAL3D_OUT) ## 3D free/clamped wheel modes to 6 kHz, ParaView file, 3D-vs-axisymmetric table (minutes, several GB of memory)
 .PHONY: modal3d
@@ -42,6 +46,6 @@ $(R)/bench/modal.json: geometry/wheel.toml $(R)/mesh/wheelset_section.msh params
 	  --wheelset-section $(R)/mesh/wheelset_section.msh --h $(BENCH3D_H) \
 	  --superlu-h $(BENCH3D_SUPERLU_H) --out $@
 
-ALL_TARGETS   += $(MODAL3D_OUT)
+VERIFY_TARGETS += $(MODAL3D_OUT)
 CONV_TARGETS  += $(R)/modal/convergence_3d.json
 BENCH_TARGETS += $(R)/bench/modal.json

@@ -1,6 +1,9 @@
 # Stage piezo (paper §2.6, §3, eq 13-17, Tables 5-8, Figs 5/12, 7, 8): the wheel with
 # 2 x 15 PZT patches, short/open-circuit modes, K_ij^2, C^S, Theta, shunt design,
-# shunted receptances (reduced model and full FE) and added damping.
+# shunted receptances of the reduced model and added damping. The full-FE shunted
+# receptance that checks the reduced model (one factorisation per harmonic and
+# frequency, several times the cost of the stage) is a verification: `make verify`
+# (mk/verify.mk) runs the same stage with it.
 #
 # `piezo run` writes coupling.npz (pipeline/core/contracts.py), response.npz, tables.json
 # and summary.json; Figs 7, 8 and 12 are their own actions reading those files.
@@ -12,7 +15,6 @@
 
 PIEZO_H     ?= 1.0
 PIEZO_MODES ?= 5
-PIEZO_FULL_FE_POINTS ?= 3
 PIEZO_PARAMS := geometry/wheel.toml params/piezo.toml params/piezo_mesh.toml params/paper_values.toml
 PIEZO_MODEL  := --wheel geometry/wheel.toml --piezo params/piezo.toml --mesh params/piezo_mesh.toml \
                 --h-scale $(PIEZO_H) --modes-per-harmonic $(PIEZO_MODES)
@@ -23,8 +25,7 @@ PIEZO_OUT   := $(R)/piezo/coupling.npz $(R)/piezo/response.npz $(R)/piezo/tables
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(PIEZO_OUT)
 $(PIEZO_OUT) &: $(PIEZO_PARAMS) $(SRC.piezo.run) | $(ENV)
-	nice $(PIPE) piezo run $(PIEZO_MODEL) --full-fe-points $(PIEZO_FULL_FE_POINTS) \
-	  --out $(R)/piezo/coupling.npz
+	nice $(PIPE) piezo run $(PIEZO_MODEL) --full-fe-points 0 --out $(R)/piezo/coupling.npz
 
 $(FIG)/fig07_shunted_response.png: $(R)/piezo/response.npz $(R)/piezo/tables.json $(SRC.piezo.fig07) | $(ENV) ## Fig 7: shunted receptance around (2,0), (3,0)
 	$(PIPE) piezo fig07 --response $(R)/piezo/response.npz --tables $(R)/piezo/tables.json --out $@
@@ -35,7 +36,7 @@ $(FIG)/fig08_half_power.png: $(R)/piezo/response.npz $(R)/piezo/tables.json $(SR
 $(FIG)/fig12_patch_layout.png: $(R)/piezo/tables.json $(SRC.piezo.fig12) | $(ENV) ## Fig 12: the patch layout with the node lines
 	$(PIPE) piezo fig12 --tables $(R)/piezo/tables.json --out $@
 
-piezo: $(R)/piezo/summary.json $(PIEZO_FIGS) ## the piezo stage: K^2, shunts, Table 8, full-FE check, Figs 7, 8, 12
+piezo: $(R)/piezo/summary.json $(PIEZO_FIGS) ## the piezo stage: K^2, shunts, Table 8, Figs 7, 8, 12
 .PHONY: piezo
 
 # make bench: short + open eigenproblems at the production mesh (wall time, peak RSS)

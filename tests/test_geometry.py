@@ -297,7 +297,9 @@ def test_make_rules_depend_on_the_geometry():
         deps = rules[f"results/mesh/{name}.msh"]
         assert {"geometry/wheel.toml", "geometry/wheel.py", "geometry/wheel_mesh.py",
                 "pipeline/modal/mesh.py", "params/materials.toml"} <= deps
-        assert f"results/mesh/{name}.msh" in rules["results/mesh/summary.json"]
+        # the summary is of the meshes `make all` uses; the 3D one belongs to `make verify`
+        assert (f"results/mesh/{name}.msh" in rules["results/mesh/summary.json"]) == (
+            name != "wheel_solid")
     assert "geometry/wheel.toml" in rules["results/figures/fig00_wheel_section.png"]
 
 

@@ -2,14 +2,14 @@
 
 Card
 ----
-Reads the records ``wheel_section.json``, ``wheelset_section.json`` and
-``wheel_solid.json`` beside ``--out`` (pipeline.modal.mesh; the section one is
-required, the others are merged when present). ``summary.json`` is flat: the
-keys of the section record unprefixed (``section_area_m2``,
-``wheel_volume_m3``, ``wheel_mass_kg``, ``n_nodes``, ``n_elements``, flat
-rim-face widths, contact point), and those of the wheelset and solid records
-prefixed ``wheelset_`` and ``solid_``; ``rho_kg_m3`` of ``wheel_steel``. Its
-Make rule depends on all three meshes, so it is always complete.
+Reads the records ``wheel_section.json`` and ``wheelset_section.json`` beside
+``--out`` (pipeline.modal.mesh), the two meshes every result of ``make all``
+comes from. ``summary.json`` is flat: the keys of the section record
+unprefixed (``section_area_m2``, ``wheel_volume_m3``, ``wheel_mass_kg``,
+``n_nodes``, ``n_elements``, flat rim-face widths, contact point), and those of
+the wheelset record prefixed ``wheelset_``; ``rho_kg_m3`` of ``wheel_steel``.
+The 3D wheel of the verification keeps its own record (``wheel_solid.json``),
+so that this summary never depends on whether ``make verify`` ran.
 """
 
 from __future__ import annotations
@@ -24,8 +24,7 @@ from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, read_json, write_summary
 from pipeline.core.materials import solid
 
-MESH_NAMES = {"section": "wheel_section", "wheelset_section": "wheelset_section",
-              "solid": "wheel_solid"}
+MESH_NAMES = {"section": "wheel_section", "wheelset_section": "wheelset_section"}
 
 
 def summary(output: Path, geometry, params: Mapping[str, Any]) -> dict[str, Any]:
@@ -33,13 +32,11 @@ def summary(output: Path, geometry, params: Mapping[str, Any]) -> dict[str, Any]
     folder = output.parent
     values: dict[str, Any] = {}
     inputs = [geometry]
-    for kind, prefix in (("section", ""), ("wheelset_section", "wheelset_"), ("solid", "solid_")):
+    for kind, prefix in (("section", ""), ("wheelset_section", "wheelset_")):
         rec_path = folder / f"{MESH_NAMES[kind]}.json"
         if not rec_path.exists():
-            if kind == "section":
-                raise ResultError(f"{rec_path}: missing; build it with "
-                                  f"`make {folder / MESH_NAMES[kind]}.msh`")
-            continue
+            raise ResultError(f"{rec_path}: missing; build it with "
+                              f"`make {folder / MESH_NAMES[kind]}.msh`")
         inputs.append(rec_path)
         rec = read_json(rec_path)
         for k, v in rec.items():

@@ -23,8 +23,8 @@ CAPTIONS = {
     "fig00": "The wheel's meridional section with its named faces (gmsh physical groups).",
     "fig01": "UIC60 rail section: the FE section, head/web/foot regions, centroid and shear "
              "centre.",
-    "fig07": "Wheel receptance at the contact with shunts on every circuit: full FE against the "
-             "reduced modal model.",
+    "fig07": "Wheel receptance at the contact with shunts on every circuit (reduced modal "
+             "model); `make verify` draws it with the full-FE check beside it.",
     "fig08": "The half-power construction of eq 17 on a shunted response.",
     "fig09": "Axial mode shapes (m, 0) of the free wheelset.",
     "fig10": "Wheel point mobility at the contact, lateral and vertical (modal sum, eq 1 "
