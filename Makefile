@@ -14,6 +14,10 @@ SHELL := /bin/bash
 # an interrupt (Ctrl-C) does not make make delete what a stage already replaced.
 .SUFFIXES:
 .DEFAULT_GOAL := help
+# Independent recipes run side by side, one per core (`make JOBS=1 ...` runs them one at a
+# time). Every step prints its own prefixed progress lines, so the log stays readable.
+JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+MAKEFLAGS += -j$(JOBS)
 
 PYTHON ?= python3
 VENV   := .venv
@@ -37,6 +41,7 @@ GROUPED       :=
 ALL_TARGETS   :=
 BENCH_TARGETS :=
 CONV_TARGETS  :=
+VERIFY_TARGETS :=
 
 # The virtual environment, bootstrapped from pyproject.toml on first use.
 $(ENV): pyproject.toml
@@ -68,7 +73,8 @@ test-slow: $(ENV) ## the longer checks marked slow (finer meshes); not part of m
 lint: $(ENV) ## ruff on the package and the tests
 	$(VENV)/bin/ruff check pipeline geometry tests
 
-bench: $(BENCH_TARGETS) ## timings and peak memory, written to results/bench/<stage>.json (~5 min)
+bench: $(BENCH_TARGETS) ## timings and peak memory in results/bench/<stage>.json, then the report with them (~25 min)
+	@$(MAKE) --no-print-directory report
 
 convergence: $(CONV_TARGETS) ## mesh and time-step convergence studies (observed orders; ~12 min with -j2, 9 GB)
 

@@ -12,11 +12,22 @@ REPORT_SCEN_IN = $(SCENARIOS:%=squeal/%/response.npz) $(SCENARIOS:%=acoustic/%/s
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html
+# (the iteration costs of `make bench`, when measured, are shown too: a prerequisite
+# only once the file exists, since measuring them needs everything else up to date)
 $(REPORT) $(R)/report.html &: $(SRC.report.report) params/paper_values.toml params/paper_case.toml \
-           $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) | $(ENV)
+           $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) $(wildcard $(R)/bench/iterate.json) | $(ENV)
 	$(PIPE) report report --results $(R) --paper params/paper_values.toml --out $(REPORT)
 
 report: $(REPORT) ## results/report.md and report.html (self-contained): the paper's numbers beside ours, every figure
 .PHONY: report
 
 ALL_TARGETS += $(REPORT) $(R)/report.html
+
+# make bench: what a design iteration costs (pipeline/report/iterate.py): on a scratch copy of
+# the repository and its up-to-date results, a shunt, a patch and a wheel edit, each followed
+# by `make all`, timed with its peak memory; then `make all` from a copy without results
+$(R)/bench/iterate.json: $(SRC.report.iterate) $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) \
+    | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
+	$(PIPE) report iterate --out $@
+
+BENCH_TARGETS += $(R)/bench/iterate.json

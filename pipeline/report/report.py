@@ -21,6 +21,7 @@ from pathlib import Path
 
 from pipeline.core.io import atomic_path, read_json
 from pipeline.report.cases import case_root, case_section
+from pipeline.report.costs import cost_lines, verify_lines
 from pipeline.report.html import caption, html_page
 from pipeline.report.paper_table import compare_rows, table_lines
 from pipeline.report.scenario_table import scenario_section
@@ -47,10 +48,15 @@ def figure_lines(results: Path, output: Path) -> list[str]:
     return lines
 
 
+#: summaries of `make verify` (not part of `make all`): listed in their own section, not here
+VERIFY_SUMMARIES = ("modal3d", "verify")
+
+
 def summary_lines(results: Path) -> list[str]:
-    """Every stage summary of both operating cases, key by key."""
+    """Every stage summary of both operating cases, key by key (those of make verify aside)."""
     lines = ["## Stage summaries", ""]
-    summaries = sorted(results.glob("*/summary.json"))
+    summaries = [s for s in sorted(results.glob("*/summary.json"))
+                 if s.parent.name not in VERIFY_SUMMARIES]
     for s in summaries + sorted(results.glob("paper_case/*/summary.json")):
         data = read_json(s)
         lines += [f"### `{s.relative_to(results)}`", "", "| key | value |", "|---|---|"]
@@ -77,6 +83,8 @@ def write_report(results: str | Path, paper_values: str | Path, output: str | Pa
     lines += [f"- {r['name']}: {r['verdict']}" for r in open_items] or ["- none"]
     lines.append("")
     lines += figure_lines(results, output)
+    lines += cost_lines(results)
+    lines += verify_lines()
     lines += summary_lines(results)
     text = "\n".join(lines) + "\n"
     page = html_page(text, output.parent)  # everything computed before anything written

@@ -1,0 +1,56 @@
+"""The design-iteration benchmark's parts (pipeline.report.iterate): its edits and its meter.
+
+The benchmark itself (`make bench`) runs three full rebuilds; here, its edits are
+checked to apply to the shipped files and to stay valid inputs, and the meter
+(wall time, peak memory of the whole make process tree, result files written) is
+checked on a tiny Makefile whose child allocates a known amount of memory.
+"""
+
+import shutil
+import sys
+import textwrap
+
+import pytest
+
+from geometry import wheel
+from pipeline.core import paths
+from pipeline.piezo import material as pm
+from pipeline.report import costs, iterate
+from pipeline.scenarios import schema as scen
+
+
+def test_each_edit_applies_once_and_leaves_a_valid_input(tmp_path):
+    loaders = {"shunt": scen.load, "patch": pm.load, "wheel": wheel.load_wheel}
+    for name, (rel, old, new) in iterate.EDITS.items():
+        dst = tmp_path / rel
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(paths.ROOT / rel, dst)
+        before = loaders[name](dst)
+        iterate.replace_once(dst, old, new)
+        after = loaders[name](dst)
+        assert after != before, name
+        with pytest.raises(Exception, match="expected one"):
+            iterate.replace_once(dst, old, new)  # the old text is gone: a second edit is refused
+
+
+def test_meter_sees_a_child_s_memory_and_the_files_it_writes(tmp_path):
+    (tmp_path / "results").mkdir()
+    alloc = "import time; b = bytearray(400 * 2**20); b[::4096] = b'x' * len(b[::4096]); " \
+            "time.sleep(1.0)"
+    (tmp_path / "Makefile").write_text(textwrap.dedent(f"""\
+        all: results/a results/b
+        results/a:
+        \t{sys.executable} -c "{alloc}"
+        \ttouch $@
+        results/b:
+        \ttouch $@
+        """))
+    m = iterate.timed_make(tmp_path, "all", log=tmp_path / "log")
+    assert m["written"] == 2
+    assert m["wall_s"] >= 1.0
+    assert 0.39 <= m["peak_rss_gb"] < 1.5  # the 400 MiB child (and make) were seen
+
+
+def test_cost_section_says_when_nothing_was_measured(tmp_path):
+    lines = costs.cost_lines(tmp_path)
+    assert any("Not measured yet" in line for line in lines)
