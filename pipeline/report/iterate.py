@@ -117,7 +117,7 @@ def scratch_copy(dest: Path, with_results: bool) -> Path:
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
     if with_results:
-        shutil.copytree(root / "results", dest / "results", symlinks=True,
+        shutil.copytree(root / "results", dest / "results", symlinks=True, dirs_exist_ok=True,
                         ignore=shutil.ignore_patterns("bench", "verify", ".make", "modal3d",
                                                      "modes_3d*", "wheel_solid.*",
                                                      "compare_axisym_3d.json"))
@@ -173,8 +173,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> None:
     """Run ``report iterate``."""
     out = Path(args.out)
-    work = Path(tempfile.mkdtemp(prefix="iterate_", dir=out.parent if out.parent.exists()
-                                 else None))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix="iterate_", dir=out.parent))
     try:
         run(out, work, args.jobs)
     finally:
