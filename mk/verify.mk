@@ -34,5 +34,5 @@ $(R)/verify/summary.json: $(MODAL3D_OUT) $(R)/verify/piezo/summary.json $(SRC.re
 VERIFY_TARGETS += $(VERIFY_PIEZO_OUT) $(R)/verify/figures/fig07_shunted_response.png \
                   $(R)/verify/summary.json
 
-verify: $(VERIFY_TARGETS) ## the 3D modal check and the full-FE piezo check, with verdicts in results/verify/summary.json (~15 min, 11 GB; not part of make all)
+verify: $(VERIFY_TARGETS) ## the 3D modal check and the full-FE piezo check, with verdicts in results/verify/summary.json (~9 min, 11 GB; not part of make all)
 .PHONY: verify
