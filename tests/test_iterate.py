@@ -21,7 +21,7 @@ from pipeline.scenarios import schema as scen
 
 def test_each_edit_applies_once_and_leaves_a_valid_input(tmp_path):
     loaders = {"shunt": scen.load, "patch": pm.load, "wheel": wheel.load_wheel}
-    for name, (rel, old, new) in iterate.EDITS.items():
+    for name, (rel, old, new, _) in iterate.EDITS.items():
         dst = tmp_path / rel
         dst.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(paths.ROOT / rel, dst)
@@ -54,3 +54,18 @@ def test_meter_sees_a_child_s_memory_and_the_files_it_writes(tmp_path):
 def test_cost_section_says_when_nothing_was_measured(tmp_path):
     lines = costs.cost_lines(tmp_path)
     assert any("Not measured yet" in line for line in lines)
+
+
+def test_cost_section_shows_each_measurement_beside_its_goal(tmp_path):
+    from pipeline.core.io import provenance, write_json
+
+    rec = {"make_jobs": "2", "load_average_1_5_15_before": [0.5, 0.6, 0.7]}
+    for i, (key, *_rest) in enumerate(costs.ROWS):
+        rec.update({f"{key}_wall_s": 10.0 + i, f"{key}_peak_rss_gb": 1.5,
+                    f"{key}_files_written": 7})
+    write_json(tmp_path / "bench" / "iterate.json", rec, provenance())
+    rows = [line for line in costs.cost_lines(tmp_path) if line.startswith("| ")][1:]
+    assert len(rows) == len(costs.ROWS)
+    for i, (row, (_, _, goal_s, _)) in enumerate(zip(rows, costs.ROWS, strict=True)):
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        assert cells[2] == f"{10 + i}" and cells[3] == f"{goal_s:.0f}" and cells[5] == "7"

@@ -27,8 +27,8 @@ import numpy as np
 # an added array changes the checksum without changing any existing one)
 SKIP_KEYS = ("_provenance", "__provenance__", "__payload_sha256__")
 # keys that measure the machine, not the physics
-SKIP_KEY_PARTS = ("timings", "wall_s", "wall", "peak_rss", "rss_gb", "load_average", "elapsed", "cpu_s",
-                  "seconds", "timestamp", "created")
+SKIP_KEY_PARTS = ("timings", "wall_s", "wall", "peak_rss", "rss_gb", "load_average", "elapsed",
+                  "cpu_s", "seconds", "timestamp", "created")
 TIMING = re.compile(r"(^|_)(assemble|solve|build|full_fe)_s$")  # stage timings (s)
 
 

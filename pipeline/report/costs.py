@@ -42,7 +42,7 @@ def cost_lines(results: Path) -> list[str]:
     for key, what, goal_s, goal_gb in ROWS:
         edit = rec.get(f"{key}_edit", "")
         gb = f"{rec[f'{key}_peak_rss_gb']:.2f}" + (f" (goal {goal_gb:g})" if goal_gb else "")
-        lines.append(f"| {key.replace('iterate_', '')} {('`' + edit + '`') if edit else ''} | "
+        lines.append(f"| {key.replace('iterate_', '')}{(': ' + edit) if edit else ''} | "
                      f"{what} | {rec[f'{key}_wall_s']:.0f} | {goal_s:.0f} | {gb} | "
                      f"{rec[f'{key}_files_written']} |")
     return lines + [""]

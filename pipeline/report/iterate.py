@@ -45,14 +45,15 @@ from pipeline.core import paths
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, write_json
 
-#: (file, text, replacement) of each edit, applied in this order: scenario 1's resistance
-#: +10 % (a detuning factor on the designed R), the patch arc length -5 %, the web
-#: thickness at the rim +1 mm
+#: (file, text, replacement, what it is) of each edit, applied in this order
 EDITS = {
     "shunt": ("params/scenarios/case1_rl_2_0.toml", "target_mode = [2, 0]\ncircuits",
-              "target_mode = [2, 0]\ndetune_R = 1.1\ncircuits"),
-    "patch": ("params/piezo.toml", "length_m = 0.163 ", "length_m = 0.155 "),
-    "wheel": ("geometry/wheel.toml", "thickness_rim_m = 0.022 ", "thickness_rim_m = 0.023 "),
+              "target_mode = [2, 0]\ndetune_R = 1.1\ncircuits",
+              "scenario 1's designed R +10 % (detune_R = 1.1)"),
+    "patch": ("params/piezo.toml", "length_m = 0.163 ", "length_m = 0.155 ",
+              "patch arc length 0.163 -> 0.155 m"),
+    "wheel": ("geometry/wheel.toml", "thickness_rim_m = 0.022 ", "thickness_rim_m = 0.023 ",
+              "web thickness at the rim 22 -> 23 mm"),
 }
 
 
@@ -139,13 +140,13 @@ def run(out: Path, work: Path, jobs: str | None) -> dict:
     edited = scratch_copy(work / "edited", with_results=True)
     if not _up_to_date(edited):
         raise ResultError("results/ is not up to date with the sources: run `make all` first")
-    for name, (rel, old, new) in EDITS.items():
+    for name, (rel, old, new, what) in EDITS.items():
         replace_once(edited / rel, old, new)
-        print(f"[iterate] {name}: {rel}: {old.strip()!r} -> {new.strip()!r}", flush=True)
+        print(f"[iterate] {name}: {rel}: {what}", flush=True)
         m = timed_make(edited, *make_args, log=work / f"{name}.log")
         if not _up_to_date(edited):
             raise ResultError(f"after the {name} edit make is not up to date")
-        rec[f"iterate_{name}_edit"] = f"{rel}: {old.strip()!r} -> {new.strip()!r}"
+        rec[f"iterate_{name}_edit"] = f"{rel}: {what}"
         rec[f"iterate_{name}_wall_s"] = m["wall_s"]
         rec[f"iterate_{name}_peak_rss_gb"] = m["peak_rss_gb"]
         rec[f"iterate_{name}_files_written"] = m["written"]
