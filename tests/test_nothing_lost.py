@@ -5,9 +5,10 @@ tmp_path (so that an input can be broken without touching the repository), with
 ``R=<tmp>/results``: first a good build, then the failure, then the check that
 every output is byte-identical to the good build and that ``make -q`` tells the
 truth (the group is out of date, so the next ``make`` reruns it).
-Groups: the track stage (real inputs, 4 outputs) and the squeal
-baseline (synthetic modal and track files, 4 outputs, the largest
-grouped rule that runs in seconds).
+Groups: the track stage (real inputs, 4 outputs), the squeal
+baseline (synthetic modal and track files, 4 outputs), the acoustic
+baseline, and the piezo stage (real inputs on its coarse mesh member
+h = 8, 4 outputs: the group that takes minutes at production).
 """
 
 import os
@@ -105,6 +106,22 @@ def _trials(src, goal, outputs, stage, break_input, interrupt_edit, extra=()):
     # and the next make rebuilds it
     assert _make(src, *extra, goal).returncode == 0
     assert _make(src, *extra, "-q", goal).returncode == 0
+
+
+def test_piezo_group_survives_bad_input_and_ctrl_c(tree):
+    """The piezo group (coupling, response, tables, summary: the stage that takes minutes at
+    its production mesh), on the coarse mesh member h = 8 so that a build takes seconds."""
+    r = tree.parent / "results"
+    outs = [r / "piezo" / f for f in ("coupling.npz", "response.npz", "tables.json",
+                                      "summary.json")]
+    toml = tree / "params" / "piezo.toml"
+
+    def rerun():  # a valid edit (a comment) that reruns the stage
+        _edit(toml, "thickness_m = 0.02 ", "thickness_m = 0.02 # edited\n#")
+
+    _trials(tree, str(r / "piezo" / "summary.json"), outs, "pipeline piezo run",
+            lambda: _edit(toml, "thickness_m = 0.02 ", "thickness_m = -0.02 "), rerun,
+            extra=["PIEZO_H=8"])
 
 
 def _edit(path: Path, old: str, new: str):
