@@ -35,6 +35,7 @@ import argparse
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -178,6 +179,8 @@ def main(args: argparse.Namespace) -> None:
     work = Path(tempfile.mkdtemp(prefix="iterate_", dir=out.parent))
     try:
         run(out, work, args.jobs)
-    finally:
-        if not args.keep:
-            shutil.rmtree(work, ignore_errors=True)
+    except BaseException:
+        print(f"[iterate] the scratch copies and make logs are kept in {work}", file=sys.stderr)
+        raise
+    if not args.keep:
+        shutil.rmtree(work, ignore_errors=True)
