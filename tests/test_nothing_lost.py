@@ -108,22 +108,6 @@ def _trials(src, goal, outputs, stage, break_input, interrupt_edit, extra=()):
     assert _make(src, *extra, "-q", goal).returncode == 0
 
 
-def test_piezo_group_survives_bad_input_and_ctrl_c(tree):
-    """The piezo group (coupling, response, tables, summary: the stage that takes minutes at
-    its production mesh), on the coarse mesh member h = 8 so that a build takes seconds."""
-    r = tree.parent / "results"
-    outs = [r / "piezo" / f for f in ("coupling.npz", "response.npz", "tables.json",
-                                      "summary.json")]
-    toml = tree / "params" / "piezo.toml"
-
-    def rerun():  # a valid edit (a comment) that reruns the stage
-        _edit(toml, "thickness_m = 0.02 ", "thickness_m = 0.02 # edited\n#")
-
-    _trials(tree, str(r / "piezo" / "summary.json"), outs, "pipeline piezo run",
-            lambda: _edit(toml, "thickness_m = 0.02 ", "thickness_m = -0.02 "), rerun,
-            extra=["PIEZO_H=8"])
-
-
 def _edit(path: Path, old: str, new: str):
     text = path.read_text()
     assert old in text, old
@@ -131,18 +115,28 @@ def _edit(path: Path, old: str, new: str):
     return lambda: path.write_text(text)
 
 
-def test_track_group_survives_bad_input_truncation_and_ctrl_c(tree):
+def _stage_trials(tree, stage, outputs, param_file, line, bad_line, extra=()):
+    """The trials of a stage on its real inputs: ``line`` of ``param_file`` replaced by
+    ``bad_line`` is the bad input; a comment added before it, the valid edit that reruns it."""
     r = tree.parent / "results"
-    outs = [r / "track" / f for f in ("statespace.npz", "receptance.npz", "section.npz",
-                                      "summary.json")]
-    toml = tree / "params" / "track.toml"
+    toml = tree / "params" / param_file
+    _trials(tree, str(r / stage / "summary.json"), [r / stage / f for f in outputs],
+            f"pipeline {stage} run", lambda: _edit(toml, line, bad_line),
+            lambda: _edit(toml, line, "# edited\n" + line), extra=extra)
 
-    def slower():  # a valid edit (a comment) that reruns the stage
-        _edit(toml, "sleeper_spacing_m = 0.6", "# edited\nsleeper_spacing_m = 0.6")
 
-    _trials(tree, str(r / "track" / "summary.json"), outs, "pipeline track run",
-            lambda: _edit(toml, "sleeper_spacing_m = 0.6", "sleeper_spacing_m = -0.6"), slower)
+def test_track_group_survives_bad_input_truncation_and_ctrl_c(tree):
+    _stage_trials(tree, "track", ("statespace.npz", "receptance.npz", "section.npz",
+                                  "summary.json"),
+                  "track.toml", "sleeper_spacing_m = 0.6", "sleeper_spacing_m = -0.6")
 
+
+def test_piezo_group_survives_bad_input_and_ctrl_c(tree):
+    """The piezo group (coupling, response, tables, summary: the stage that takes minutes at
+    its production mesh), on the coarse mesh member h = 8 so that a build takes seconds."""
+    _stage_trials(tree, "piezo", ("coupling.npz", "response.npz", "tables.json", "summary.json"),
+                  "piezo.toml", "thickness_m = 0.02 ", "thickness_m = -0.02 ",
+                  extra=["PIEZO_H=8"])
 
 def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     r = tree.parent / "results"
