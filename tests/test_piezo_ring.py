@@ -34,7 +34,7 @@ def models():
     mf, af, _ = piezo.assemble_geo(full, pz)
     ring_f, labels_f, full_fe = solve.model_full(af, full, mf, len(ring.lam_s), SIGMA)
     return {"ring": ring, "labels": labels, "full_fe_cyc": full_fe_cyc, "ring_f": ring_f,
-            "labels_f": labels_f, "full_fe": full_fe, "pf": pf}
+            "labels_f": labels_f, "full_fe": full_fe, "pf": pf, "sector": (a, geo)}
 
 
 def _rel(a, b):
@@ -112,3 +112,28 @@ def test_too_few_modes_per_harmonic_is_a_clear_error_and_writes_nothing(tmp_path
                    cyclic=True, modes_per_harmonic=2, full_fe_points=0,
                    workers=1)
     assert not any(tmp_path.rglob("*.*"))
+
+
+@pytest.mark.parametrize("k", [0, 2])
+def test_the_harmonic_tolerance_leaves_k2_and_coupling_at_rounding_level(models, k):
+    """The production ARPACK tolerance against machine precision (tol = 0), harmonic by harmonic.
+
+    Eigenvalue error ~ residual² / gap (Parlett §11-7): K² = (ω_D² − ω_E²)/ω_E² to 1e-9
+    relative, and Θ (from the eigenvectors, error ~ residual) to 1e-6.
+    """
+    from pipeline.piezo import cyclic as pcy
+
+    a, geo = models["sector"]
+    n = 3 + pcy.RIGID.get(k, 0)
+    loose = pcy.solve_harmonic(a, geo, k, n, SIGMA)
+    tight = pcy.solve_harmonic(a, geo, k, n, SIGMA, tol=0.0)
+    el = slice(pcy.RIGID.get(k, 0), n)
+    j = np.argmax(tight["mac"], axis=1)[el]  # the open-circuit partner of each mode
+
+    def k2(h):
+        return (h["lam_o"][j] - h["lam_s"][el]) / h["lam_s"][el]
+
+    assert np.all(k2(tight) > 0)
+    assert np.max(np.abs(k2(loose) - k2(tight)) / k2(tight)) < 1e-9
+    assert np.max(np.abs(np.abs(loose["theta"][el]) - np.abs(tight["theta"][el]))) < (
+        1e-6 * np.max(np.abs(tight["theta"][el])))

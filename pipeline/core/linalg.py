@@ -96,20 +96,26 @@ def resolve_solver(solver: str, n: int | None = None) -> str:
 
 
 class PardisoFactor:
-    """A factorised symmetric sparse matrix held by MKL PARDISO; call it to solve.
+    """A factorised symmetric (or complex Hermitian) sparse matrix held by MKL PARDISO.
+
+    Call it to solve.
 
     Parameters
     ----------
     A
-        symmetric sparse matrix (only its upper triangle is used).
+        real symmetric or complex Hermitian sparse matrix (only its upper
+        triangle is used).
     spd
-        True if ``A`` is positive definite (Cholesky, mtype 2); else LDLᵀ with
-        Bunch-Kaufman pivoting (mtype −2).
+        True if ``A`` is positive definite (Cholesky: mtype 2 real, 4 complex);
+        else LDLᵀ / LDLᴴ with Bunch-Kaufman pivoting (mtype −2 real, −4 complex
+        Hermitian; MKL PARDISO reference, "pardiso" mtype table).
     """
 
     def __init__(self, A: sp.spmatrix, spd: bool = False):
         self._pardiso = _mkl_pardiso()
-        U = sp.triu(sp.csr_matrix(A, dtype=np.float64), format="csr")
+        self.dtype = np.dtype(np.complex128 if np.iscomplexobj(A.data if sp.issparse(A) else A)
+                              else np.float64)
+        U = sp.triu(sp.csr_matrix(A, dtype=self.dtype), format="csr")
         U.sort_indices()
         U.sum_duplicates()
         # PARDISO's symmetric storage needs every diagonal entry stored.
@@ -120,7 +126,7 @@ class PardisoFactor:
         self._data = np.ascontiguousarray(U.data)
         self._ia = np.ascontiguousarray(U.indptr, dtype=np.int32)
         self._ja = np.ascontiguousarray(U.indices, dtype=np.int32)
-        self.mtype = 2 if spd else -2
+        self.mtype = (2 if spd else -2) * (2 if self.dtype.kind == "c" else 1)
         self._iparm = np.zeros(64, dtype=np.int32)
         self._iparm[0] = 1    # iparm(1): user-supplied values below
         self._iparm[1] = 2    # iparm(2): nested-dissection ordering (METIS)
@@ -130,14 +136,14 @@ class PardisoFactor:
         self._iparm[17] = -1  # iparm(18) < 0: report the non-zeros of the factor
         self._iparm[34] = 1   # iparm(35): zero-based indices
         self._pt = np.zeros(64, dtype=np.int64)
-        self._call(12, np.zeros((self.n, 1)))
+        self._call(12, np.zeros((self.n, 1), dtype=self.dtype))
         # iparm(18) reports the non-zeros of the factor; iparm(15..17) the peak
         # memory of the analysis, the permanent memory and the factorisation (KB).
         self.factor_nnz = int(self._iparm[17])
         self.memory_kb = int(max(self._iparm[14], self._iparm[15] + self._iparm[16]))
 
     def _call(self, phase: int, b: np.ndarray) -> np.ndarray:
-        b = np.asfortranarray(b, dtype=np.float64)
+        b = np.asfortranarray(b, dtype=self.dtype)  # complex: pairs of doubles, as MKL's
         x = np.zeros_like(b)
         err = ctypes.c_int32(0)
         i32 = ctypes.POINTER(ctypes.c_int32)
@@ -160,13 +166,16 @@ class PardisoFactor:
 
     def __call__(self, b: np.ndarray) -> np.ndarray:
         """Return x with A x = b (``b`` a vector or an (n, k) array)."""
-        b = np.asarray(b, dtype=np.float64)
+        b = np.asarray(b)
+        if b.dtype.kind == "c" and self.dtype.kind != "c":  # real factor: two real solves
+            return self(b.real) + 1j * self(b.imag)
+        b = b.astype(self.dtype, copy=False)
         return np.ascontiguousarray(self._call(33, b)).reshape(b.shape)
 
     def free(self) -> None:
         """Release PARDISO's memory for this factor."""
         if self._pt.any():
-            self._call(-1, np.zeros((self.n, 1)))
+            self._call(-1, np.zeros((self.n, 1), dtype=self.dtype))
             self._pt[:] = 0
 
     def __del__(self):
@@ -177,16 +186,26 @@ class PardisoFactor:
 
 
 def factorize(A: sp.spmatrix, solver: str = "auto", spd: bool = False):
-    """Return a function ``x = solve(b)`` for the symmetric sparse matrix ``A``.
+    """Return a function ``x = solve(b)`` for the symmetric (or complex Hermitian) sparse ``A``.
 
-    ``b`` may be a vector or a 2D array of right-hand sides. ``spd=True``
+    ``b`` may be a vector or a 2D array of right-hand sides, real or complex. ``spd=True``
     declares ``A`` positive definite (PARDISO then uses Cholesky).
     """
     solver = resolve_solver(solver, A.shape[0])
     if solver == "pardiso":
         return PardisoFactor(A, spd=spd)
     lu = spla.splu(sp.csc_matrix(A))
-    return lu.solve
+    if np.iscomplexobj(A.data if sp.issparse(A) else A):
+        return lu.solve
+
+    def solve(b):  # a real factor solves complex right-hand sides part by part
+        b = np.asarray(b)
+        if b.dtype.kind == "c":
+            return lu.solve(np.ascontiguousarray(b.real)) + 1j * lu.solve(
+                np.ascontiguousarray(b.imag))
+        return lu.solve(b)
+
+    return solve
 
 
 def eigh_shift_invert(K: sp.spmatrix, M: sp.spmatrix, k: int, sigma: float,

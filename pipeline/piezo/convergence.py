@@ -86,12 +86,12 @@ def k2_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 24) -> dict:
 SCALES = (2.83, 2.0, 1.41, 1.0, 0.71, 0.5)  # ratio √2 (cyclic sector)
 
 
-def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> dict:
+def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 2) -> dict:
     """Return K² and f_E of (2,0), (3,0) at member ``h_scale`` from the cyclic sector (exact).
 
     The sector of patch pair 00 (geometry.patches.build(sector=True)) reduced
     to cyclic harmonic m (pipeline.piezo.harmonic.cyclic_harmonic) has the (m,0)
-    twins of the whole wheel as its lowest eigenvalue pair (checked against
+    twins of the whole wheel as its lowest (complex) mode (checked against
     the full ring made of the 15 copies of the same sector mesh in
     tests/test_piezo_ring.py: identical K² to solver precision).
     """
@@ -107,12 +107,10 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 4) -> di
                                 geo["sector_angle"], m)
         out["n_dof_u"] = n * ac.T.shape[1]  # the whole ring's (copies less shared planes)
         sol = pf.modes_short_open(ac, k, sigma)
-        f_s = np.sqrt(sol["short"][0][:2]) / TWO_PI
-        f_o = np.sqrt(sol["open"][0][:2]) / TWO_PI
-        out[f"K2_{m}_{nn}"] = float(np.mean([shunt.K2_from_frequencies(o, s_)
-                                             for o, s_ in zip(f_o, f_s, strict=True)]))
-        out[f"f_short_hz_{m}_{nn}"] = float(np.mean(f_s))
-        out[f"twin_split_rel_{m}_{nn}"] = float(np.ptp(f_s) / np.mean(f_s))
+        f_s = float(np.sqrt(sol["short"][0][0])) / TWO_PI
+        f_o = float(np.sqrt(sol["open"][0][0])) / TWO_PI
+        out[f"K2_{m}_{nn}"] = float(shunt.K2_from_frequencies(f_o, f_s))
+        out[f"f_short_hz_{m}_{nn}"] = f_s
     out["wall_s"] = time.perf_counter() - t0
     return out
 

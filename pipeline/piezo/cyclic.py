@@ -8,10 +8,11 @@ cyclic harmonics k = 0..⌊N/2⌋ (Thomas, "Dynamics of rotationally periodic
 structures", Int. J. Numer. Meth. Eng. 14, 1979): on copy j of the sector
 (rotated by jα, circuit j) a harmonic-k field is U_j = e^{ikαj} R_j w, with w =
 T z the field of the sector problem of pipeline.piezo.harmonic.cyclic_harmonic
-(z^H M z = 1). Per harmonic one factorisation gives the short-circuit (all
-V_j = 0) and open-circuit (all Q_j = 0) modes (pipeline.piezo.fe.
-modes_short_open; each eigenvalue of the real form comes twice), the
-harmonic's free capacitance ĉ_k and its static response to the contact force.
+(complex Hermitian, z^H M z = 1). Per harmonic one factorisation gives the
+short-circuit (all V_j = 0) and open-circuit (all Q_j = 0) modes
+(pipeline.piezo.fe.modes_short_open; each once: a complex mode z stands for
+its cos and sin twins), the harmonic's free capacitance ĉ_k and its static
+response to the contact force.
 The full ring's reduced model (pipeline.piezo.fe eq 3) then follows with no
 approximation:
 
@@ -99,54 +100,31 @@ def _weight(k: int, N: int) -> float:
     return 1.0 if _real(k, N) else 2.0
 
 
-def _apply(Ar, Z: np.ndarray) -> np.ndarray:
-    """Return H z for complex z, H Hermitian given by its real form Ar = [[A, −B], [B, A]]."""
-    nx = Z.shape[0]
-    y = Ar @ np.vstack([Z.real, Z.imag])
-    return y[:nx] + 1j * y[nx:]
+def orthonormal_clusters(lam: np.ndarray, Z: np.ndarray, M, sigma: float) -> np.ndarray:
+    """Return the modes ``Z`` with every cluster of eigenvalues made M-orthonormal (z^H M z = I).
 
-
-def distinct(lam: np.ndarray, V: np.ndarray, Mr, sigma: float, real: bool):
-    """Return (λ (n,), z (n_x, n) complex, v (2 n_x, n) real form) of the doubled spectrum.
-
-    The real form [[A, −B], [B, A]] has every eigenvalue twice ((x, y) and
-    (−y, x), i.e. z and iz). Eigenvalues within 1e-6 (|λ|max + |σ|) form a
-    cluster (exact twins, and the near-zero rigid-body modes of the free
-    wheel, whose order Lanczos may interleave); the complex span of a cluster
-    of 2m vectors z = x + iy has dimension m, made M-orthonormal and split by
-    Rayleigh-Ritz on H = A + iB. For a real harmonic (B = 0) the same is done
-    on the real span of the x and y, so z is real. z^H M z = 1.
+    Eigenvalues within 1e-6 (|λ|max + |σ|) form a cluster: the near-zero
+    rigid-body modes of the free wheel (two per harmonic 0 and 1), whose
+    Arnoldi vectors need not come out M-orthogonal to each other. Each
+    cluster's span is kept and orthonormalised in the M inner product
+    (the modes of distinct eigenvalues are M-orthogonal already).
     """
-    n2 = lam.size
-    nx = V.shape[0] // 2
-    Z = V[:nx] + 1j * V[nx:]
     scale = np.abs(lam).max() + abs(sigma)
-    cuts = np.flatnonzero(np.diff(lam) > 1e-6 * scale) + 1
-    out_l, out_z = [], []
-    for g in np.split(np.arange(n2), cuts):
-        if g.size % 2:
-            if g[-1] == n2 - 1:  # the last pair cut by the requested count: drop it
-                g = g[:-1]
-                if g.size == 0:
-                    continue
-            else:
-                raise RuntimeError("cyclic: real-form eigenvalues are not paired")
-        B = np.hstack([Z[:, g].real, Z[:, g].imag]).astype(complex) if real else Z[:, g]
-        G = B.conj().T @ _apply(Mr, B)
-        w, U = np.linalg.eigh(0.5 * (G + G.conj().T))
-        sel = w > 1e-8 * w.max()
-        if sel.sum() != g.size // 2:
-            raise RuntimeError(f"cyclic: cluster of {g.size} real-form modes spans {sel.sum()}")
-        Q = B @ (U[:, sel] / np.sqrt(w[sel]))
-        if real:
-            Q = Q.real.astype(complex)
-        lq = 0.5 * (lam[g][0::2] + lam[g][1::2])
-        out_l.append(lq)
-        out_z.append(Q)
-    lam_d = np.concatenate(out_l)
-    z = np.hstack(out_z)
-    return lam_d, z, np.vstack([z.real, z.imag])
+    Z = Z.copy()
+    for g in np.split(np.arange(lam.size), np.flatnonzero(np.diff(lam) > 1e-6 * scale) + 1):
+        if g.size > 1:
+            B = Z[:, g]
+            w, U = np.linalg.eigh(B.conj().T @ (M @ B))
+            Z[:, g] = B @ (U / np.sqrt(w))
+    return Z
 
+
+#: ARPACK's stopping tolerance (relative Ritz residual) of the harmonic eigensolves. For a
+#: Hermitian pencil the eigenvalue error is of the order of the squared residual over the gap
+#: to the next eigenvalue (B. N. Parlett, The Symmetric Eigenvalue Problem, SIAM 1998, §11-7),
+#: so ω² and K² stay at rounding level while the Arnoldi runs stop a restart or two earlier
+#: than at machine precision (tests/test_piezo_ring.py compares with tol = 0)
+ARPACK_TOL = 1e-8
 
 #: rigid-body modes of the free wheel per harmonic (distinct ω² ≈ 0): k = 0 the axial
 #: translation and the spin, k = 1 the transverse translation and the rocking (twins each)
@@ -154,17 +132,18 @@ RIGID = {0: 2, 1: 2}
 
 
 def solve_harmonic(a: pf.Assembled, geo: dict, k: int, n_modes: int, sigma: float,
-                   sampler=None) -> dict:
+                   sampler=None, tol: float = ARPACK_TOL) -> dict:
     """Solve harmonic ``k`` of the sector model ``a``: its modes and the sector quantities.
 
     ``n_modes`` distinct short- and open-circuit modes (one factorisation,
     pipeline.piezo.fe.modes_short_open, with the static response to the Bloch
-    share 1/N of the unit X2 force at the contact). Returns complex sector
-    quantities per mode (each twin pair turned so that its first twin alone
-    moves the contact in X2): θ (circuit charge), the front/back patch charges,
-    the contact displacement (X2, X3, global frame of the contact's copy),
-    the section samples; the open–short MAC over the twin plane; ĉ_k; and the
-    static response's contact displacement and circuit charge.
+    share 1/N of the unit X2 force at the contact; ARPACK tolerance ``tol``). Returns complex sector
+    quantities per mode (each complex mode turned so that its cos twin, the
+    real part, alone moves the contact in X2): θ (circuit charge), the
+    front/back patch charges, the contact displacement (X2, X3, global frame of
+    the contact's copy), the section samples; the open–short MAC |z_sᴴ M z_o|²
+    (over the twin plane); ĉ_k; and the static response's contact displacement
+    and circuit charge.
     """
     N = n_sectors(geo)
     alpha = geo["sector_angle"]
@@ -175,40 +154,34 @@ def solve_harmonic(a: pf.Assembled, geo: dict, k: int, n_modes: int, sigma: floa
     col = T[cd].tocsr()
     if np.any(np.diff(col.indptr) != 1) or np.any(col.data != 1.0):
         raise RuntimeError("cyclic: the contact node lies on a cut plane")
-    load = np.zeros(2 * nx)
+    load = np.zeros(nx)
     load[col.indices[1]] = 1.0 / N  # Bloch share of the unit X2 force at the contact
-    sol = pf.modes_short_open(ac, 2 * n_modes, sigma, loads=load)
+    sol = pf.modes_short_open(ac, n_modes, sigma, loads=load, tol=tol)
     real = _real(k, N)
-    lam_s, z_s, _ = distinct(*sol["short"], ac.M, sigma, real)
-    lam_o, _, v_o = distinct(*sol["open"], ac.M, sigma, real)
+    lam_s, z_s = sol["short"][0], orthonormal_clusters(*sol["short"], ac.M, sigma)
+    lam_o, z_o = sol["open"][0], orthonormal_clusters(*sol["open"], ac.M, sigma)
+    z_s, z_o = z_s.astype(complex), z_o.astype(complex)
     ph_c = np.exp(1j * k * alpha * j_c)
-    if not real:  # orient each twin pair: the c twin moves the contact in X2, the s twin not
+    if not real:  # orient each mode: the c twin (real part) moves the contact in X2, the s not
         c2 = ph_c * (Rc @ (T[cd] @ z_s))[1]
         z_s = z_s * np.exp(-1j * np.angle(np.where(np.abs(c2) > 0, c2, 1.0)))
-    v_s = np.vstack([z_s.real, z_s.imag])
     tp = pf.TwoPort.of(ac)
-
-    def cplx(x):  # real form (Re; Im) of a sector circuit or hot-dof quantity -> complex
-        h = x.shape[0] // 2
-        return x[:h] + 1j * x[h:]
-
-    th = tp.theta(v_s).T  # (2, n): the sector circuit's (Re, Im) charge
-    qz = cplx(tp.hot_charges(v_s))
+    th = tp.theta(z_s)[:, 0]  # the sector circuit's charge per unit modal coordinate
+    qz = tp.hot_charges(z_s)
     q_side = {s_: np.zeros(len(lam_s), dtype=complex) for s_ in ("front", "back")}
     for r, p in enumerate(geo["patches"]):  # region r of the sector is its r-th patch
         q_side[p.side] += qz[a.h_region == r].sum(axis=0)
     W = T @ z_s  # the sector fields
     uf = sol["u_loads"]
-    Jv = np.vstack([-v_o[nx:], v_o[:nx]])  # i z_o in real form
     return {
         "k": k, "real": real, "lam_s": lam_s, "lam_o": lam_o, "n_indep": nx,
-        "theta": th[0] + 1j * th[1], "q_front": q_side["front"], "q_back": q_side["back"],
+        "theta": th, "q_front": q_side["front"], "q_back": q_side["back"],
         "contact": ph_c * (Rc @ W[cd])[[1, 2]],
         "samples": None if sampler is None else sampler.cylindrical(W),
-        "mac": (v_s.T @ (ac.M @ v_o)) ** 2 + (v_s.T @ (ac.M @ Jv)) ** 2,
-        "c_free": float(sol["C_free"][0, 0]),
-        "u_c_static": complex((Rc @ (T[cd] @ cplx(uf)))[1, 0]),
-        "Q_static": complex(cplx(ac.P.T @ tp.hot_charges(uf))[0, 0]),
+        "mac": np.abs(z_s.conj().T @ (ac.M @ z_o)) ** 2,
+        "c_free": float(sol["C_free"][0, 0].real),
+        "u_c_static": complex((Rc @ (T[cd] @ uf))[1, 0]),
+        "Q_static": complex((ac.P.T @ tp.hot_charges(uf))[0, 0]),
     }
 
 
@@ -325,7 +298,7 @@ def full_fe_receptance(a: pf.Assembled, geo: dict, omega: np.ndarray, Y,
                                 geo["sector_angle"], k)
         ci = ac.T[cd].tocsr().indices[1]
         return _weight(k, N) * harmonic_receptance(
-            ac, omega, lambda w: np.full(2, np.asarray(Y(w), dtype=complex)[0]), ci, ci) / N
+            ac, omega, lambda w: np.full(1, np.asarray(Y(w), dtype=complex)[0]), ci, ci) / N
 
     return np.sum(fork_map(one, harmonics(N), workers), axis=0)
 

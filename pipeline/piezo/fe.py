@@ -43,6 +43,12 @@ Modal reduced model (short-circuit modes Φ, mass-normalised): with u = Φ q,
 Θ (C per unit modal coordinate, kg^-1/2 C) is the charge on each circuit per unit
 modal amplitude at zero voltage (pipeline.core.contracts). Open circuit:
 eig(Ω² + Θ (C^S)⁻¹ Θᵀ) approximates ω_D² (exact up to modal truncation).
+
+The same functions take one cyclic harmonic of a sector model
+(pipeline.piezo.harmonic), whose K, M and K_uφ are complex Hermitian (K_φφ
+and P stay real): every transpose above is then the conjugate transpose
+(for real matrices the two agree), the factorisation is LDLᴴ and the
+eigensolver Arnoldi in the M inner product (:func:`_shift_invert`).
 """
 
 from __future__ import annotations
@@ -221,16 +227,17 @@ def system(a: Assembled, condition: str, scaled: bool = True) -> tuple[sp.csr_ma
     Ku, Kp = a.Kup, a.Kpp
     if condition == "short":
         f = a.i
-        blocks = [[a.K, Ku[:, f]], [Ku[:, f].T, -Kp[f][:, f]]]
+        blocks = [[a.K, Ku[:, f]], [Ku[:, f].conj().T, -Kp[f][:, f]]]
     elif condition == "free":
         f = np.concatenate([a.i, a.h])
-        blocks = [[a.K, Ku[:, f]], [Ku[:, f].T, -Kp[f][:, f]]]
+        blocks = [[a.K, Ku[:, f]], [Ku[:, f].conj().T, -Kp[f][:, f]]]
     elif condition == "open":
         i, h, P = a.i, a.h, a.P
         KuV = Ku[:, h] @ P
         KiV = Kp[i][:, h] @ P
         KVV = P.T @ Kp[h][:, h] @ P
-        blocks = [[a.K, Ku[:, i], KuV], [Ku[:, i].T, -Kp[i][:, i], -KiV], [KuV.T, -KiV.T, -KVV]]
+        blocks = [[a.K, Ku[:, i], KuV], [Ku[:, i].conj().T, -Kp[i][:, i], -KiV],
+                  [KuV.conj().T, -KiV.T, -KVV]]
     else:
         raise ValueError(f"unknown condition {condition!r} (short, open, free)")
     A = sp.bmat(blocks, format="csr")
@@ -250,7 +257,7 @@ def factorize_system(a: Assembled, condition: str, shift: float = 0.0, solver: s
     inner = factorize((A - shift * B).tocsr(), solver)
 
     def solve(b):
-        b = np.asarray(b, dtype=float)
+        b = np.asarray(b)
         db = b * (d if b.ndim == 1 else d[:, None])
         x = inner(db).reshape(db.shape)
         return x * (d if b.ndim == 1 else d[:, None])
@@ -273,17 +280,36 @@ def modes(a: Assembled, condition: str, k: int, sigma: float, solver: str = "aut
     def opinv(b):
         return solve(np.concatenate([np.ravel(b), pad]))[:n_u]
 
-    op = spla.LinearOperator((n_u, n_u), matvec=opinv, dtype=float)
+    lam, phi = _shift_invert(a, opinv, k, sigma, tol)
+    if hasattr(solve.inner, "free"):
+        solve.inner.free()
+    return lam, phi
+
+
+def _shift_invert(a: Assembled, opinv, k: int, sigma: float, tol: float):
+    """Return the k eigenpairs (ω² ascending, Φ with Φᴴ M Φ = I) nearest σ, ``opinv`` = (K − σM)⁻¹.
+
+    Real K, M: Lanczos (ARPACK dsaupd, mode 3). Complex Hermitian K, M (one
+    cyclic harmonic, pipeline.piezo.harmonic): implicitly restarted Arnoldi
+    (ARPACK znaupd, mode 3) in the M inner product; the eigenvalues of a
+    Hermitian pencil are real, so the rounding-level imaginary parts are dropped.
+    """
+    n_u = a.n_u
+    cplx = np.iscomplexobj(a.K.data) or np.iscomplexobj(a.M.data)
+    op = spla.LinearOperator((n_u, n_u), matvec=opinv, dtype=complex if cplx else float)
     # a fixed start vector: ARPACK's default is random, so the last digits (and, on a
     # badly shifted problem, which vectors converge) would change from run to run
     v0 = np.random.default_rng(0).standard_normal(n_u)
-    lam, phi = spla.eigsh(a.K, k=k, M=a.M, sigma=sigma, OPinv=op, which="LM", tol=tol, v0=v0)
-    if hasattr(solve.inner, "free"):
-        solve.inner.free()
+    if cplx:
+        lam, phi = spla.eigs(a.K, k=k, M=a.M, sigma=sigma, OPinv=op, which="LM", tol=tol,
+                             v0=v0.astype(complex))
+        lam = lam.real
+    else:
+        lam, phi = spla.eigsh(a.K, k=k, M=a.M, sigma=sigma, OPinv=op, which="LM", tol=tol,
+                              v0=v0)
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
-    phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, a.M @ phi))
-    return lam, phi
+    return lam, phi / np.sqrt(np.einsum("ij,ij->j", phi.conj(), a.M @ phi).real)
 
 
 def modes_short_open(a: Assembled, k: int, sigma: float, solver: str = "auto",
@@ -305,8 +331,8 @@ def modes_short_open(a: Assembled, k: int, sigma: float, solver: str = "auto",
     KihP = (a.Kpp[a.i][:, a.h] @ a.P).toarray()
     X = solve(np.vstack([-KuhP, KihP]))
     Xu, Xi = X[:n_u], X[n_u:]
-    Cf = (a.P.T @ (a.Kpp[a.h][:, a.h] @ a.P)).toarray() + KihP.T @ Xi - KuhP.T @ Xu
-    Cf = 0.5 * (Cf + Cf.T)
+    Cf = (a.P.T @ (a.Kpp[a.h][:, a.h] @ a.P)).toarray() + KihP.T @ Xi - KuhP.conj().T @ Xu
+    Cf = 0.5 * (Cf + Cf.conj().T)
     pad = np.zeros(n - n_u)
 
     def short_op(b):
@@ -314,19 +340,14 @@ def modes_short_open(a: Assembled, k: int, sigma: float, solver: str = "auto",
 
     def open_op(b):
         b = np.ravel(b)
-        return short_op(b) - Xu @ np.linalg.solve(Cf, Xu.T @ b)
+        return short_op(b) - Xu @ np.linalg.solve(Cf, Xu.conj().T @ b)
 
     out = {"C_free": Cf, "X_u": Xu}
     if loads is not None:
         L = np.asarray(loads, dtype=float).reshape(n_u, -1)
         out["u_loads"] = solve(np.vstack([L, np.zeros((n - n_u, L.shape[1]))]))[:n_u]
     for name, op in (("short", short_op), ("open", open_op)):
-        L = spla.LinearOperator((n_u, n_u), matvec=op, dtype=float)
-        v0 = np.random.default_rng(0).standard_normal(n_u)  # fixed start: reproducible runs
-        lam, phi = spla.eigsh(a.K, k=k, M=a.M, sigma=sigma, OPinv=L, which="LM", tol=tol, v0=v0)
-        order = np.argsort(lam)
-        lam, phi = lam[order], phi[:, order]
-        out[name] = (lam, phi / np.sqrt(np.einsum("ij,ij->j", phi, a.M @ phi)))
+        out[name] = _shift_invert(a, op, k, sigma, tol)
     if hasattr(solve.inner, "free"):
         solve.inner.free()
     return out
@@ -367,8 +388,8 @@ class TwoPort:
         X = factorize_system(a, "short", sigma, solver)(rhs)
         Xu, Xi = X[:n_u], X[n_u:]
         C = ((a.P.T @ (a.Kpp[a.h][:, a.h] @ a.P)).toarray()
-             + KihP.T @ Xi - KuhP.T @ Xu)
-        return 0.5 * (C + C.T)
+             + KihP.T @ Xi - KuhP.conj().T @ Xu)
+        return 0.5 * (C + C.conj().T)
 
     def residual_capacitance(self, omega2: np.ndarray, Theta: np.ndarray, sigma: float,
                              solver: str = "auto") -> np.ndarray:
@@ -393,9 +414,9 @@ class TwoPort:
         """
         a = self.a
         u = np.atleast_2d(u.T).T
-        Kiu_u = a.Kup[:, a.i].T @ u
+        Kiu_u = a.Kup[:, a.i].conj().T @ u
         phi_i = self.solve_ii(Kiu_u).reshape(len(a.i), -1)
-        return a.Kpp[a.h][:, a.i] @ phi_i - a.Kup[:, a.h].T @ u
+        return a.Kpp[a.h][:, a.i] @ phi_i - a.Kup[:, a.h].conj().T @ u
 
     def theta(self, phi: np.ndarray) -> np.ndarray:
         """Return Θ (k, n_c): circuit charge per unit modal coordinate at V = 0 (C kg^-1/2)."""

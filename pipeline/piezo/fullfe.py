@@ -1,17 +1,18 @@
 """Full-FE shunted receptance of a piezo model: the circuits' admittance on the circuit unknowns.
 
 Unknowns y = (u, φ_i) and the circuit voltages V of the coupled system
-(pipeline.piezo.fe eq 1, scaled). Per frequency ω the real symmetric block
+(pipeline.piezo.fe eq 1, scaled). Per frequency ω the symmetric (for a cyclic
+harmonic, complex Hermitian) block
 A_yy(ω) = A_yy − ω² B (B = diag(M, 0)) is factorised once, and the circuit
 unknowns are eliminated exactly by their complex Schur complement
 
-    S = A_VV − Y/(jω) − A_Vy A_yy⁻¹ A_yV,
+    S = A_VV − Y/(jω) − A_yVᴴ A_yy⁻¹ A_yV,
 
 Y the shunt admittances (the current into the shunt is −dQ/dt, pipeline.piezo.fe).
 The structure is undamped: this is the reference the reduced model (eq 3 of
 pipeline.piezo.fe) is checked against near the shunted peaks.
 
-Input: an assembled model (whole ring, or one real-form cyclic harmonic,
+Input: an assembled model (whole ring, or one cyclic harmonic,
 pipeline.piezo.harmonic), the force and response dofs, Y(ω). Output: u_out/f (m/N).
 """
 
@@ -41,8 +42,9 @@ def full_fe_receptance(
     for k, w in enumerate(omega):
         solve = factorize((Ayy - w**2 * B).tocsr(), solver)
         X = solve(np.column_stack([f, AyV])).reshape(ny, -1)
-        S = AVV - np.diag(dV2 * np.asarray(Y(w), dtype=complex) / (1j * w)) - AyV.T @ X[:, 1:]
-        V = np.linalg.solve(S, -AyV.T @ X[:, 0])
+        S = (AVV - np.diag(dV2 * np.asarray(Y(w), dtype=complex) / (1j * w))
+             - AyV.conj().T @ X[:, 1:])
+        V = np.linalg.solve(S, -AyV.conj().T @ X[:, 0])
         y = X[:, 0] - X[:, 1:] @ V
         res[k] = y[out_dof]
         if hasattr(solve, "free"):

@@ -1,4 +1,4 @@
-"""Cyclic-symmetry reduction of a sector model to one harmonic (real form).
+"""Cyclic-symmetry reduction of a sector model to one harmonic (complex Hermitian).
 
 A structure of N identical sectors (angle α = 2π/N about the X2 axis) has modes
 u(R X) = e^{ikα} R u(X), k = 0..N−1 (Thomas, "Dynamics of rotationally periodic
@@ -8,18 +8,20 @@ of their rotated copies on the plane at θ_0 (u = T x); the Hermitian matrices
 T^H K T, T^H M T, T^H K_uφ (φ lies inside the sector) then give exactly the
 modes of harmonic k of the whole structure. A circuit of the sector stands for
 the N circuits with voltages V_j = V e^{ikαj}, so "all circuits short (open)" is
-V = 0 (Q = 0) of the sector. A Hermitian H = A + iB is solved in the real
-symmetric form [[A, −B], [B, A]] on (Re x, Im x): every eigenvalue appears twice
-(the cos and sin twins of the full structure), the circuit becomes two (Re V,
-Im V).
+V = 0 (Q = 0) of the sector.
+
+The harmonic is kept complex: each eigenvalue of a harmonic 0 < k < N/2 appears
+once (its cos and sin twins of the full structure are the real and imaginary
+parts of one complex mode), and the factorisation is a complex LDLᴴ of half the
+unknowns of the equivalent real form [[A, −B], [B, A]] (which would carry every
+eigenvalue twice). For k = 0 and k = N/2 the phase e^{ikα} is ±1 and the
+matrices are real (the rounding-level imaginary part of e^{iπ} is dropped).
 
 Input: a sector model (:class:`pipeline.piezo.fe.Assembled`, one circuit) and the
 node sets of its two cut planes. Output: an :class:`~pipeline.piezo.fe.Assembled`
-usable by :func:`pipeline.piezo.fe.modes` and
+(complex, or real for k = 0, N/2) usable by :func:`pipeline.piezo.fe.modes` and
 :func:`pipeline.piezo.fe.modes_short_open`, with ``T`` (complex, sector dofs ×
-independent dofs) the map u = T x back to the sector's dofs: a real-form vector
-(Re x, Im x) is the sector field T (Re x + i Im x) of the harmonic
-(pipeline.piezo.cyclic).
+independent dofs) the map u = T x back to the sector's dofs.
 """
 
 from __future__ import annotations
@@ -114,17 +116,12 @@ def bloch_map(ub, master_nodes: np.ndarray, slave_nodes: np.ndarray, alpha: floa
     return T, slave
 
 
-def real_form(H) -> sp.csr_matrix:
-    """Return the real form [[A, −B], [B, A]] of H = A + iB ((A + iB)(x + iy) in (x, y))."""
-    return sp.bmat([[H.real, -H.imag], [H.imag, H.real]], format="csr")
-
-
 def cyclic_harmonic(a: Assembled, master_nodes: np.ndarray, slave_nodes: np.ndarray,
                     alpha: float, k: int, axis: int = 1) -> Assembled:
-    """Return the real form of the cyclic-symmetry reduction of sector model ``a`` for harmonic k.
+    """Return the cyclic-symmetry reduction of sector model ``a`` for harmonic k (module card).
 
-    See the module card; ``master_nodes`` / ``slave_nodes`` are the mesh nodes of
-    the cut planes at θ_0 and θ_0 + α.
+    ``master_nodes`` / ``slave_nodes`` are the mesh nodes of the cut planes at
+    θ_0 and θ_0 + α.
     """
     if axis != 1:
         raise ValueError("cyclic axis must be X2")
@@ -135,15 +132,11 @@ def cyclic_harmonic(a: Assembled, master_nodes: np.ndarray, slave_nodes: np.ndar
     Kc = (TH @ a.K @ T).tocsr()
     Mc = (TH @ a.M @ T).tocsr()
     Cc = (TH @ a.Kup).tocsr()
-    n_p = a.Kpp.shape[0]
-    P = a.P
-    if P.shape[1] != 1:
+    if a.P.shape[1] != 1:
         raise ValueError("cyclic: the sector must carry exactly one circuit")
+    if np.isclose(np.cos(k * alpha) ** 2, 1.0, rtol=0, atol=1e-12):  # k = 0 or N/2: real
+        Kc, Mc, Cc = Kc.real.tocsr(), Mc.real.tocsr(), Cc.real.tocsr()
     return Assembled(
-        K=real_form(Kc), M=real_form(Mc), Kup=real_form(Cc),
-        Kpp=sp.block_diag([a.Kpp, a.Kpp], format="csr"),
-        g=np.concatenate([a.g, a.g + n_p]), h=np.concatenate([a.h, a.h + n_p]),
-        i=np.concatenate([a.i, a.i + n_p]), P=sp.block_diag([P, P], format="csr"),
-        h_region=np.concatenate([a.h_region, a.h_region]), n_circuits=2,
-        ubasis=a.ubasis, n_regions=a.n_regions, T=T,
+        K=Kc, M=Mc, Kup=Cc, Kpp=a.Kpp, g=a.g, h=a.h, i=a.i, P=a.P, h_region=a.h_region,
+        n_circuits=1, ubasis=a.ubasis, n_regions=a.n_regions, T=T,
     )

@@ -74,7 +74,7 @@ def _model_summary(s: dict, f_s: np.ndarray, opts: dict, d31_source: str) -> dic
         "model": "cyclic sector (exact harmonics)" if cyclic else "full ring",
         "n_dof_u": int(ring.n_dof_u),  # of the whole ring
         "n_dof_phi": int(a.Kpp.shape[0]) * (n_c if cyclic else 1),  # φ lies inside the patches
-        "n_dof_u_solved": int(a.n_u),  # per eigenproblem (real form: twice that)
+        "n_dof_u_solved": int(a.n_u),  # per eigenproblem (complex for 0 < k < N/2)
         "n_circuits": n_c,
         "h_scale": opts["h_scale"],
         "n_modes": len(ring.lam_s),  # retained (cyclic: complete below f_complete_hz)
