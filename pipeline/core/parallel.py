@@ -3,10 +3,10 @@
 * :func:`fork_map`: ``[fn(x) for x in items]``, ``workers`` at a time in forked
   processes. ``fn`` and whatever it closes over reach the workers by fork (not by
   pickling); results come back pickled, in the order of ``items``. Each worker
-  shares the cores with the others: MKL (PARDISO) gets cores / workers threads
-  (pipeline.core.linalg.set_threads), and ``init`` (optional) runs once in each worker
-  before its first item. Serial when ``workers`` is 1, there is one item, or
-  fork is not available.
+  shares the cores with the others: MKL (PARDISO) and OpenBLAS get cores / workers
+  threads each (pipeline.core.linalg.set_threads, :class:`openblas_threads`), and
+  ``init`` (optional) runs once in each worker before its first item. Serial when
+  ``workers`` is 1, there is one item, or fork is not available.
 * :class:`openblas_threads`: run OpenBLAS (numpy's and scipy's) with ``n``
   threads inside a block. Small dense problems (ARPACK's orthogonalisation,
   batched 50-150-unknown solves, 200-400-state eigenvalue problems) gain
@@ -30,6 +30,11 @@ _JOB: dict = {}
 def _run_job(item):
     if not _JOB.get("threads_set"):  # in the worker: share the cores among the workers
         set_threads(_JOB["threads"])
+        # OpenBLAS too, for the life of the worker: with its default (one thread per core)
+        # in every worker, the workers' BLAS threads outnumber the cores and spin-wait
+        # (the piezo harmonics, whose ARPACK runs call BLAS, then ran slower with two
+        # workers than with one)
+        openblas_threads(_JOB["threads"]).__enter__()
         if _JOB.get("init") is not None:
             _JOB["init"]()
         _JOB["threads_set"] = True
