@@ -7,17 +7,28 @@
 # (This file is read before mk/scenarios.mk: paths are spelled out here.)
 
 REGIMES_SCEN := case1_rl_2_0 case2_rl_3_0 case3_r_2_0 case4_rl_multi
-REGIMES_IN   := $(R)/modal/modes.npz $(R)/track/statespace.npz params/curving.toml \
-                params/paper_case.toml $(REGIMES_SCEN:%=$(R)/scenarios/%.json) \
+REGIMES_BASE := $(R)/modal/modes.npz $(R)/track/statespace.npz params/curving.toml \
+                params/paper_case.toml
+REGIMES_IN   := $(REGIMES_BASE) $(REGIMES_SCEN:%=$(R)/scenarios/%.json) \
                 $(REGIMES_SCEN:%=$(R)/coupled/%/wheel_ss.npz)
 REGIMES_ARGS := --modes $(R)/modal/modes.npz --track $(R)/track/statespace.npz \
-                --params params/curving.toml --operating-point params/paper_case.toml \
-                --results $(R) --scenarios $(REGIMES_SCEN)
+                --params params/curving.toml --operating-point params/paper_case.toml
+# one part per shunt group: none (no shunt) first, then each scenario (added damping and
+# circuits as states), so that editing one scenario recomputes only its group
+REGIMES_PARTS := $(foreach g,none $(REGIMES_SCEN),$(R)/regimes/parts/$(g).json)
+
+$(R)/regimes/parts/none.json: $(REGIMES_BASE) $(SRC.squeal.regimes-part) | $(ENV)
+	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --out $@
+$(R)/regimes/parts/%.json: $(REGIMES_BASE) $(R)/scenarios/%.json $(R)/coupled/%/wheel_ss.npz \
+    $(SRC.squeal.regimes-part) | $(ENV)
+	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --scenario $* --results $(R) --out $@
 
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(R)/regimes/map.json $(R)/regimes/summary.json
-$(R)/regimes/map.json $(R)/regimes/summary.json &: $(REGIMES_IN) $(SRC.squeal.regimes) | $(ENV)
-	nice $(PIPE) squeal regimes $(REGIMES_ARGS) --out $(R)/regimes
+$(R)/regimes/map.json $(R)/regimes/summary.json &: $(REGIMES_PARTS) $(R)/modal/modes.npz \
+    params/curving.toml params/paper_case.toml $(SRC.squeal.regimes) | $(ENV)
+	$(PIPE) squeal regimes --modes $(R)/modal/modes.npz --params params/curving.toml \
+	  --operating-point params/paper_case.toml --parts $(REGIMES_PARTS) --out $(R)/regimes
 
 $(FIG)/fig24_squeal_regimes.png: $(R)/regimes/map.json $(SRC.squeal.fig24) | $(ENV)
 	$(PIPE) squeal fig24 --map $< --out $@
@@ -27,7 +38,8 @@ regimes: $(R)/regimes/summary.json $(FIG)/fig24_squeal_regimes.png ## squeal reg
 
 # make bench: the whole map, timed
 $(R)/bench/regimes.json: $(REGIMES_IN) $(SRC.squeal.regimes) | $(ENV) ## regimes: wall time of the whole map
-	nice $(PIPE) squeal regimes $(REGIMES_ARGS) --out $(R)/bench/regimes_run --bench $@
+	nice $(PIPE) squeal regimes $(REGIMES_ARGS) --results $(R) --scenarios $(REGIMES_SCEN) \
+	  --out $(R)/bench/regimes_run --bench $@
 
 ALL_TARGETS   += $(R)/regimes/summary.json $(FIG)/fig24_squeal_regimes.png
 BENCH_TARGETS += $(R)/bench/regimes.json

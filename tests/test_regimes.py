@@ -143,3 +143,52 @@ def test_a_named_scenario_without_its_coupled_wheel_is_an_error(tree, tmp_path):
     io.write_json(r / "scenarios" / "c1.json", {"zeta_added_2_0": 0.02}, io.provenance())
     with pytest.raises(ResultError, match="coupled/c1/wheel_ss.npz: missing"):
         regimes.load_scenarios(["c1"], r)
+
+
+def test_parts_assemble_to_the_map_computed_at_once(tree, tmp_path):
+    """`squeal regimes-part` + `squeal regimes --parts` (the Makefile's way) = `run_map`."""
+    from pipeline.__main__ import main as pipeline_main
+
+    common = ["--modes", str(tree / "modes.npz"), "--params", str(sq_inputs.PARAMS),
+              "--operating-point", str(tree / "case.toml")]
+    part = tmp_path / "parts" / "none.json"
+    assert pipeline_main(["squeal", "regimes-part", *common, "--track",
+                          str(tree / "statespace.npz"), "--out", str(part)]) == 0
+    assert pipeline_main(["squeal", "regimes", *common, "--parts", str(part),
+                          "--out", str(tmp_path / "assembled")]) == 0
+    regimes.run_map(tree / "modes.npz", tree / "statespace.npz", sq_inputs.PARAMS,
+                    tree / "case.toml", tmp_path / "once")
+    for f in ("map.json", "summary.json"):
+        a, b = io.read_json(tmp_path / "assembled" / f), io.read_json(tmp_path / "once" / f)
+        for d in (a, b):
+            d.pop("_provenance")
+            d.pop("map_wall_s", None)
+        assert a == b
+
+
+def test_assemble_orders_rail_then_group_and_refuses_a_stale_part(tree):
+    modes, _ = io.read_npz(tree / "modes.npz")
+    p = sq_inputs.with_contact_point(sq_inputs.load_params(), modes)
+    pc = sq_inputs.with_contact_point(sq_inputs.load_params(sq_inputs.PARAMS, tree / "case.toml"),
+                                      modes)
+    slopes = [float(s) for s in regimes.slopes_with(regimes.marks_of(p, pc))]
+
+    def part(group, shunts):
+        rows = [{"rail_model": r, "shunt": s, "slope": x, "regime": "stable",
+                 "sigma_max_per_s": -1.0, "f_fastest_hz": 1.0, "label_fastest": "0_0",
+                 "vr_over_vw": 0.1}
+                for r in opmod.RAIL_MODELS for s in shunts for x in slopes]
+        return {"group": group, "rows": rows, "slopes": slopes, "damping_reading": {},
+                "wall_s": 1.0}
+
+    parts = [part("none", ["none"]), part("c1", ["c1:added", "c1:coupled"])]
+    mp, summ = regimes.assemble(parts, p, pc)
+    order = list(dict.fromkeys((r["rail_model"], r["shunt"]) for r in mp["rows"]))
+    assert order == [(r, s) for r in opmod.RAIL_MODELS for s in ("none", "c1:added", "c1:coupled")]
+    assert summ["map_wall_s"] == 2.0 and summ["n_points"] == len(mp["rows"])
+    stale = part("c1", ["c1:added"])
+    stale["slopes"] = slopes[:-1]
+    with pytest.raises(Exception, match="another slope grid"):
+        regimes.assemble([parts[0], stale], p, pc)
+    with pytest.raises(Exception, match="must come first"):
+        regimes.assemble(parts[::-1], p, pc)

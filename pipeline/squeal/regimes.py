@@ -40,6 +40,14 @@ The same linear analysis runs inside every transient (``linear.json``); the map
 is the check that the operating cases sit where the map says
 (``summary.json``: ``consistent_*``).
 
+Parts: the map splits by shunt group, ``none`` (no shunt) and one group per
+scenario (its added-damping and coupled states). Each group is computed on its
+own (:func:`compute_part`, action ``squeal regimes-part``, pipeline.squeal.
+regimes_part) into ``results/regimes/parts/<group>.json``, so editing one
+scenario recomputes only its group; :func:`assemble` puts the groups back in
+the order of the whole map (rail model, then group), so the assembled map is
+the one :func:`run_map` computes in one process.
+
 Outputs: ``results/regimes/map.json`` (``rows``: one dict per point),
 ``results/regimes/summary.json`` (per rail model and shunt state the slope
 windows of wheel-led and rail-led squeal and the stability boundary, and the
@@ -56,6 +64,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, read_json, read_npz, write_json
 from pipeline.core.parallel import fork_map, openblas_threads
 from pipeline.core.progress import Progress
@@ -99,16 +108,20 @@ def _rail_max_re_y(track: Track) -> float:
     return float(np.max(rail_mobility(track, RAIL_MARGIN_F_HZ).real))
 
 
-def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MODELS):
+def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MODELS,
+             none: bool = True):
     """Every (rail model, shunt state) as a :class:`Variant`.
 
     ``scenarios``: {name: {"added": resolved scenario dict or None,
-    "wheel_ss": coupled state space dict or None}}.
+    "wheel_ss": coupled state space dict or None}}; ``none``: include the
+    unshunted wheel.
     """
     op = operating_point(p)
     base = as_printed_contact(p)
     f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
-    wheels = {"none": load_wheel(modes, f_max, None, None, f_min, op.eq1_factor)}
+    wheels = {}
+    if none:
+        wheels["none"] = load_wheel(modes, f_max, None, None, f_min, op.eq1_factor)
     for name, sc in scenarios.items():
         if sc.get("added") is not None:
             wheels[f"{name}:added"] = load_wheel(
@@ -225,7 +238,8 @@ def windows(rows: list[dict]) -> dict:
     return out
 
 
-def damping_reading_effect(modes, track_arrays, scs, base, cases: dict) -> dict:
+def damping_reading_effect(modes, track_arrays, scs, base, cases: dict,
+                           none: bool = True) -> dict:
     """Return the fastest root of each case under both readings of eq 1 (η as ζ, η as loss factor).
 
     Keys ``<case>__<shunt>__<reading>__sigma_max_per_s`` (and ``__label_fastest``,
@@ -239,7 +253,7 @@ def damping_reading_effect(modes, track_arrays, scs, base, cases: dict) -> dict:
         for reading in opmod.WHEEL_DAMPING:
             q = dict(p)
             q["operating_point.wheel_damping"] = reading
-            for v in variants(modes, track_arrays, q, scs, rail_models=(rail,)):
+            for v in variants(modes, track_arrays, q, scs, rail_models=(rail,), none=none):
                 if v.shunt.endswith(":coupled"):  # built with eq 1 as zeta: like with like
                     continue
                 r = evaluate(v, slope, base)
@@ -269,26 +283,56 @@ def load_scenarios(names, results: Path) -> dict:
     return out
 
 
-def run_map(modes, track, params, case, output, scenarios=(), results=Path("results"),
-         bench=None, workers: int = 2) -> Path:
-    """Compute the map; write ``map.json`` and ``summary.json`` into ``output``."""
-    t0 = time.perf_counter()
+def load_cases(modes, params, case) -> tuple[dict, dict, dict]:
+    """Return (modes arrays, as-printed parameters, paper-case parameters)."""
     modes_arr, _ = read_npz(modes)
     p = with_contact_point(load_params(params), modes_arr, str(modes))
     p_case = with_contact_point(load_params(params, case), modes_arr, str(modes))
+    return modes_arr, p, p_case
+
+
+def marks_of(p: dict, p_case: dict) -> dict[str, float]:
+    """Return the marked slopes: the two operating cases and Table 1's printed slope."""
+    return {"as_printed": contact_from_params(p).slope_0,
+            "paper_case": contact_from_params(p_case).slope_0,
+            "table1": p["curving.friction_slope_table1"]}
+
+
+def compute_part(modes_arr, track_arr, p, p_case, scs: dict, none: bool, progress=None,
+                 workers: int = 2) -> dict:
+    """Return one shunt group of the map (module card): its rows and eq 1's reading effect.
+
+    ``none``: the unshunted group (``scs`` empty); else the group of the one
+    scenario in ``scs``.
+    """
+    if none == bool(scs) or len(scs) > 1:
+        raise ValueError("a regime part is the unshunted group or exactly one scenario")
     base = as_printed_contact(p)
-    track_arr, _ = read_npz(track)
-    scs = load_scenarios(scenarios, Path(results))
-    as_printed = contact_from_params(p)
-    paper = contact_from_params(p_case)
-    marks = {"as_printed": as_printed.slope_0, "paper_case": paper.slope_0,
-             "table1": p["curving.friction_slope_table1"]}
-    vs = variants(modes_arr, track_arr, p, scs)
-    slopes = slopes_with(marks)
-    t1 = time.perf_counter()
-    with Progress("regime map", len(vs)) as prog:
-        rows = compute(vs, slopes, base, prog.update, workers)
-    wall = time.perf_counter() - t1
+    slopes = slopes_with(marks_of(p, p_case))
+    vs = variants(modes_arr, track_arr, p, scs, none=none)
+    t0 = time.perf_counter()
+    rows = compute(vs, slopes, base, progress, workers)
+    wall = time.perf_counter() - t0
+    damping = damping_reading_effect(modes_arr, track_arr, scs, base,
+                                     {"as_printed": p, "paper_case": p_case}, none=none)
+    return {"group": "none" if none else next(iter(scs)), "rows": rows,
+            "slopes": [float(x) for x in slopes], "damping_reading": damping, "wall_s": wall,
+            "n_variants": len(vs)}
+
+
+def assemble(parts: list[dict], p: dict, p_case: dict) -> tuple[dict, dict]:
+    """Return (map, summary) of the whole map from its groups (``parts``: none first)."""
+    if not parts or parts[0]["group"] != "none":
+        raise ResultError("regimes: the unshunted part must come first")
+    for q in parts[1:]:
+        if q["slopes"] != parts[0]["slopes"]:
+            raise ResultError(f"regimes: part {q['group']!r} was computed on another slope grid "
+                              "than part 'none' (stale part: rebuild it)")
+    rows = [r for rail in opmod.RAIL_MODELS for q in parts for r in q["rows"]
+            if r["rail_model"] == rail]
+    marks = marks_of(p, p_case)
+    base = as_printed_contact(p)
+    as_printed, paper = contact_from_params(p), contact_from_params(p_case)
     op_p, op_c = operating_point(p), operating_point(p_case)
     summ = {
         "as_printed_slope": as_printed.slope_0,
@@ -304,10 +348,10 @@ def run_map(modes, track, params, case, output, scenarios=(), results=Path("resu
         "table1_slope": marks["table1"],
         "table1_creep_reduction_factor": opmod.creep_factor_for_slope(base, marks["table1"]),
         "n_points": len(rows),
-        "n_slopes": int(len(slopes)),
-        "slope_min": float(slopes.min()),
-        "slope_max": float(slopes.max()),
-        "map_wall_s": wall,
+        "n_slopes": len(parts[0]["slopes"]),
+        "slope_min": min(parts[0]["slopes"]),
+        "slope_max": max(parts[0]["slopes"]),
+        "map_wall_s": sum(q["wall_s"] for q in parts),
     }
     for tag, rail in (("as_printed", op_p.rail_model), ("paper_case", op_c.rail_model)):
         s0 = marks[tag]
@@ -320,30 +364,72 @@ def run_map(modes, track, params, case, output, scenarios=(), results=Path("resu
                 summ[f"{key}__regime"] = r["regime"]
                 summ[f"{key}__vr_over_vw"] = r["vr_over_vw"]
     summ.update(windows(rows))
-    summ.update(damping_reading_effect(modes_arr, track_arr, scs, base,
-                                       {"as_printed": p, "paper_case": p_case}))
-    inputs = [params, case, modes, track] + [
-        results / "scenarios" / f"{n}.json" for n in scenarios
-    ] + [f for sc in scs.values() for f in sc["files"]]
-    prov = provenance(inputs, {"as_printed": op_p.as_dict(), "paper_case": op_c.as_dict(),
-                               "scenarios": list(scenarios)})
+    for q in parts:
+        summ.update(q["damping_reading"])
+    return {"rows": rows, "marks": marks}, summ
+
+
+def prov_of(params, case, p, p_case, inputs, scenarios) -> dict:
+    """Return the provenance of a map or part file: its inputs and both operating points."""
+    return provenance([params, case, *inputs], {"as_printed": operating_point(p).as_dict(),
+                                                "paper_case": operating_point(p_case).as_dict(),
+                                                "scenarios": list(scenarios)})
+
+
+def run_map(modes, track, params, case, output, scenarios=(), results=Path("results"),
+            bench=None, workers: int = 2) -> Path:
+    """Compute every group in this process; write ``map.json`` and ``summary.json`` to ``output``.
+
+    The Makefile computes the groups one per job instead (:func:`compute_part`,
+    :func:`write_assembled`); ``make bench`` times this whole map.
+    """
+    t0 = time.perf_counter()
+    modes_arr, p, p_case = load_cases(modes, params, case)
+    track_arr, _ = read_npz(track)
+    scs = load_scenarios(scenarios, Path(results))
+    parts = []
+    with Progress("regime map (shunt groups)", 1 + len(scs)) as prog:
+        for g in [{}] + [{n: sc} for n, sc in scs.items()]:
+            parts.append(compute_part(modes_arr, track_arr, p, p_case, g, not g, None, workers))
+            prog.update(1)
+    mp, summ = assemble(parts, p, p_case)
+    inputs = [modes, track] + [Path(results) / "scenarios" / f"{n}.json" for n in scenarios] + [
+        f for sc in scs.values() for f in sc["files"]]
+    prov = prov_of(params, case, p, p_case, inputs, scenarios)
     out = Path(output)
-    write_json(out / "map.json", {"rows": rows, "marks": marks}, prov)
+    write_json(out / "map.json", mp, prov)
     if bench is not None:
+        wall = summ["map_wall_s"]
         write_json(Path(bench), {"regimes_wall_s": time.perf_counter() - t0,
-                                 "map_wall_s": wall, "n_points": len(rows),
-                                 "points_per_s": len(rows) / wall, "workers": workers,
+                                 "map_wall_s": wall, "n_points": len(mp["rows"]),
+                                 "points_per_s": len(mp["rows"]) / wall, "workers": workers,
                                  "load_average_1_5_15": list(os.getloadavg())}, prov)
+    return write_json(out / "summary.json", summ, prov)
+
+
+def write_assembled(part_paths, modes, params, case, output) -> Path:
+    """Assemble the part files (none first) into ``map.json`` and ``summary.json`` in ``output``."""
+    _, p, p_case = load_cases(modes, params, case)
+    parts = [read_json(f) for f in part_paths]
+    mp, summ = assemble(parts, p, p_case)
+    prov = prov_of(params, case, p, p_case, [modes, *part_paths],
+                 [q["group"] for q in parts[1:]])
+    out = Path(output)
+    write_json(out / "map.json", mp, prov)
     return write_json(out / "summary.json", summ, prov)
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     """Options of ``python -m pipeline squeal regimes``."""
     ap.add_argument("--modes", required=True, help="results/modal/modes.npz")
-    ap.add_argument("--track", required=True, help="results/track/statespace.npz")
+    ap.add_argument("--track", default=None,
+                    help="results/track/statespace.npz (needed unless --parts is given)")
     ap.add_argument("--params", required=True, help="params/curving.toml (the as-printed case)")
     ap.add_argument("--operating-point", required=True,
                     help="the paper case's operating case file (params/paper_case.toml)")
+    ap.add_argument("--parts", nargs="*", default=None,
+                    help="assemble these part files (results/regimes/parts/<group>.json, "
+                    "none.json first, from `squeal regimes-part`) instead of computing")
     ap.add_argument("--scenarios", nargs="*", default=[],
                     help="shunted scenario names (results/scenarios/<name>.json, "
                     "results/coupled/<name>/wheel_ss.npz)")
@@ -357,6 +443,11 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 
 
 def main(a: argparse.Namespace) -> None:
-    """Compute the regime map and write it."""
+    """Compute the regime map (or assemble it from its parts) and write it."""
+    if a.parts:
+        write_assembled(a.parts, a.modes, a.params, a.operating_point, a.out)
+        return
+    if a.track is None:
+        raise ParameterError("squeal regimes: --track is needed to compute the map")
     run_map(a.modes, a.track, a.params, a.operating_point, a.out, a.scenarios,
             Path(a.results), a.bench, a.workers)
