@@ -44,14 +44,16 @@ $(R)/coupled/%/wheel_ss.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ
 	$(PIPE) scenarios coupled --modes $(MODES_NPZ) --coupling $(COUPLING_NPZ) --resolved $< \
 	  --params $(CURVING) --free-wheel $(FREE_WHEEL_NPZ) --out $@
 
-# 6. sweeps (pipeline.squeal.sweep) on Dask: a LocalCluster, or an existing cluster with
-#    `make SWEEP_SCHEDULER=tcp://host:8786 sweep`; the numbers do not depend on it.
+# 6. sweeps (pipeline.squeal.sweep), one part per scenario and study: each part runs
+#    serially in its own make job (make's -j runs the parts side by side), or on an
+#    existing Dask cluster with `make SWEEP_SCHEDULER=tcp://host:8786 sweep`; the numbers
+#    do not depend on it.
 SWEEP_SCHEDULER ?=
 SWEEP_GAMMA ?= 2e-3:10e-3:9
 SWEEP_SPEED ?= 5:20:4
-SWEEP_FLAGS = $(if $(SWEEP_SCHEDULER),--scheduler $(SWEEP_SCHEDULER))
+SWEEP_FLAGS = $(if $(SWEEP_SCHEDULER),--scheduler $(SWEEP_SCHEDULER),--serial)
 
-sweep: $(foreach c,$(R) $(R)/paper_case,$(c)/sweep/curving.csv $(c)/sweep/detuning.csv) ## parameter studies on Dask (both operating cases): squeal map over creepage x speed, +-5 % L detuning
+sweep: $(foreach c,$(R) $(R)/paper_case,$(c)/sweep/curving.csv $(c)/sweep/detuning.csv) ## parameter studies, one part per scenario (both operating cases): squeal map over creepage x speed, +-5 % L detuning
 .PHONY: sweep
 
 scenarios: $(R)/paper_case/scenarios/summary.json $(R)/scenarios/summary.json ## the baseline and the four shunt scenarios of both operating cases: Figs 16-19, 21

@@ -129,3 +129,29 @@ def test_an_existing_cluster_by_its_address_gives_the_same_table(case):
                       dashboard_address=":0", silence_logs=40) as cluster:
         remote = sweep.run_dask(ctx, tasks, scheduler=cluster.scheduler_address)
     assert sweep.csv_text(remote) == sweep.csv_text(sweep.run_serial(ctx, tasks))
+
+
+def test_per_scenario_parts_merge_to_the_table_of_all_scenarios_at_once(case, tmp_path):
+    """The Makefile runs a study one scenario per part: the merged table is the same, bitwise."""
+    from pipeline.core.errors import ResultError
+    from pipeline.squeal import sweep_merge
+
+    axes = {"gamma2": np.array([3e-3, 8e-3]), "speed_m_s": np.array([5.0, 15.0])}
+    both = sweep.run_study("curving", case / "modes.npz", None, CURVING,
+                           [case / "base.json", case / "rl.json"], tmp_path / "all.csv",
+                           serial=True, **axes)
+    parts = [sweep.run_study("curving", case / "modes.npz", None, CURVING, [case / f"{s}.json"],
+                             tmp_path / "parts" / f"{s}.csv", serial=True, **axes)
+             for s in ("base", "rl")]
+    merged = sweep_merge.merge(parts, tmp_path / "merged.csv")
+    assert merged.read_text() == both.read_text()
+    assert read_json(tmp_path / "merged.json")["n_points"] == 8
+    # a part of other settings, or one altered after it was written, is refused
+    other = sweep.run_study("curving", case / "modes.npz", None, CURVING, [case / "rl.json"],
+                            tmp_path / "other" / "rl.csv", serial=True,
+                            gamma2=np.array([3e-3]), speed_m_s=np.array([5.0]))
+    with pytest.raises(ResultError, match="other study settings"):
+        sweep_merge.merge([parts[0], other], tmp_path / "bad.csv")
+    parts[1].write_text(parts[1].read_text().replace("rl", "rl2"))
+    with pytest.raises(ResultError, match="checksum"):
+        sweep_merge.merge(parts, tmp_path / "bad.csv")

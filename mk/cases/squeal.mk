@@ -37,20 +37,25 @@ $(1)/squeal_coupled/%/response.npz: $(R)/coupled/%/wheel_ss.npz $(MODES_NPZ) $(T
 	nice $(PIPE) squeal run --modes $(MODES_NPZ) --track $(TRACK_SS) --params $(CURVING) $(2) \
 	  --wheel-ss $$< --out $$(@D)
 
-# sweeps on Dask: the squeal map over creepage x speed, +-5 % L detuning
-$(1)/sweep/curving.csv: $(SC_RESOLVED) $(MODES_NPZ) $(TRACK_SS) $(CURVING) $$(SRC.squeal.sweep) \
-    $(4) | $(ENV)
+# sweeps: one part per scenario (make runs the parts side by side; an edited scenario
+# recomputes only its part), merged into the study's table in the scenarios' order
+$(1)/sweep/curving/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
+    $$(SRC.squeal.sweep) $(4) | $(ENV)
 	nice $(PIPE) squeal sweep --study curving --modes $(MODES_NPZ) --track $(TRACK_SS) \
-	  --params $(CURVING) $(2) --scenarios $(SC_RESOLVED) $(SWEEP_FLAGS) --gamma $(SWEEP_GAMMA) \
+	  --params $(CURVING) $(2) --scenarios $$< $(SWEEP_FLAGS) --gamma $(SWEEP_GAMMA) \
 	  --speed $(SWEEP_SPEED) --out $$@
+$(1)/sweep/curving.csv: $(SCENARIOS:%=$(1)/sweep/curving/%.csv) $$(SRC.squeal.sweep-merge) | $(ENV)
+	$(PIPE) squeal sweep-merge --parts $(SCENARIOS:%=$(1)/sweep/curving/%.csv) --out $$@
 $(FIG)/fig22_squeal_map_creepage_speed$(3).png: $(1)/sweep/curving.csv $$(SRC.squeal.fig22) | $(ENV)
 	$(PIPE) squeal fig22 --sweep $(1)/sweep/curving.csv --out $$@
 
-$(1)/sweep/detuning.csv: $(SC_RESOLVED) $(MODES_NPZ) $(FREE_WHEEL_NPZ) $(TRACK_SS) $(COUPLING_NPZ) \
-    $(CURVING) $$(SRC.squeal.sweep) $(4) | $(ENV)
+$(1)/sweep/detuning/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ) $(TRACK_SS) \
+    $(COUPLING_NPZ) $(CURVING) $$(SRC.squeal.sweep) $(4) | $(ENV)
 	nice $(PIPE) squeal sweep --study detuning --modes $(MODES_NPZ) --track $(TRACK_SS) \
 	  --params $(CURVING) $(2) --coupling $(COUPLING_NPZ) --free-wheel $(FREE_WHEEL_NPZ) \
-	  --scenarios $(SC_RESOLVED) $(SWEEP_FLAGS) --out $$@
+	  --scenarios $$< $(SWEEP_FLAGS) --out $$@
+$(1)/sweep/detuning.csv: $(SHUNTED:%=$(1)/sweep/detuning/%.csv) $$(SRC.squeal.sweep-merge) | $(ENV)
+	$(PIPE) squeal sweep-merge --parts $(SHUNTED:%=$(1)/sweep/detuning/%.csv) --out $$@
 $(FIG)/fig23_shunt_detuning_robustness$(3).png: $(1)/sweep/detuning.csv $$(SRC.squeal.fig23) | $(ENV)
 	$(PIPE) squeal fig23 --sweep $(1)/sweep/detuning.csv --out $$@
 

@@ -55,6 +55,7 @@ from distributed import Client, LocalCluster, as_completed
 
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import atomic_path, provenance, read_json, read_npz, write_json
+from pipeline.core.parallel import openblas_threads
 from pipeline.core.progress import Progress
 from pipeline.scenarios import coupled as cs
 from pipeline.scenarios.resolve import zeta_added_from
@@ -214,9 +215,14 @@ def grid(study: str, scenarios: list[str], **axes) -> list[dict]:
 
 
 def run_serial(ctx: dict, tasks: list[dict], label: str = "sweep") -> list[dict]:
-    """Evaluate every point in this process."""
+    """Evaluate every point in this process, OpenBLAS on one thread.
+
+    The points are 200-400-state eigenproblems, which gain nothing from BLAS
+    threads; make runs the per-scenario parts side by side, one per core
+    (pipeline.core.parallel.openblas_threads).
+    """
     out = []
-    with Progress(label, len(tasks)) as prog:
+    with Progress(label, len(tasks)) as prog, openblas_threads(1):
         for t in tasks:
             out.append(evaluate(ctx, t))
             prog.update(1)
