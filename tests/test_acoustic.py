@@ -512,3 +512,24 @@ def test_every_acoustic_key_the_schema_validates_is_read(tmp_path, monkeypatch):
     compare(mp, rp, rp2, tmp_path / "cmp.npz", pp)
     unread = set(settings.SCHEMA) - seen
     assert not unread, sorted(unread)
+
+
+def test_no_maps_writes_the_same_spectrum_and_summary_without_the_maps(tmp_path):
+    """``--no-maps`` (the shunt scenarios): the spectrum and every non-map entry as with maps."""
+    _, mp, rp = _write_inputs(tmp_path)
+    pp = _params(tmp_path)
+    full = run(mp, rp, tmp_path / "full", pp)
+    out = tmp_path / "spec"
+    (out).mkdir()
+    (out / "maps.npz").write_bytes(b"an earlier run's maps")
+    lean = run(mp, rp, out, pp, maps=False)
+    assert not (out / "maps.npz").exists()  # an earlier run's maps would not belong here
+    a, _ = read_npz(tmp_path / "full" / "spectrum_1m.npz")
+    b, _ = read_npz(out / "spectrum_1m.npz")
+    assert set(a) == set(b) and all(np.array_equal(a[k], b[k]) for k in a)
+    drop = {k for k in full if k.startswith("map_")} | {"spectrum_wall_s"}
+    assert drop - {"spectrum_wall_s"} and not any(k.startswith("map_") for k in lean)
+    assert {k: v for k, v in full.items() if k not in drop} == {
+        k: v for k, v in lean.items() if k not in drop}
+    with pytest.raises(ParameterError, match="needs the maps"):
+        run(mp, rp, tmp_path / "x", pp, summary_path=tmp_path / "s.json", maps=False)

@@ -3,7 +3,9 @@
 For one scenario's response: the third-octave SPL at the 1 m point and the
 SPL maps on the near and far planes (pipeline.acoustic.field), and a flat summary
 of the run (the loudest band, the overall levels, the levels in the bands of
-(2,0) and (3,0), the discretisation). With ``--summary`` (the baseline) the
+(2,0) and (3,0), the discretisation). ``--no-maps`` (the shunt scenarios, whose
+maps no figure or table reads: Fig 20 computes its own from the responses)
+writes the spectrum and the summary only. With ``--summary`` (the baseline) the
 stage summary also carries the piston verification errors
 (pipeline.acoustic.piston). Figures are separate actions (``fig14b``, ``fig15``)
 that read what this writes.
@@ -42,6 +44,7 @@ from pipeline.acoustic.settings import (
     modes_and_signals,
 )
 from pipeline.acoustic.signals import interp_worst_err_db
+from pipeline.core.errors import ParameterError
 from pipeline.core.io import provenance, write_json, write_npz, write_summary
 from pipeline.core.materials import MATERIALS, air
 from pipeline.core.progress import Progress
@@ -94,9 +97,9 @@ def _mode_bands(modes: dict, spec: dict) -> dict:
     return out
 
 
-def summary(spec: dict, maps: dict, rad, sig, p: dict, U: int, c0: float, modes: dict,
+def summary(spec: dict, maps: dict | None, rad, sig, p: dict, U: int, c0: float, modes: dict,
             walls: tuple[float, float]) -> dict:
-    """Return the flat summary of one run (summary.json)."""
+    """Return the flat summary of one run (summary.json); ``maps`` None: no map entries."""
     f_max = p["discretisation.f_max_hz"]
     k = int(np.nanargmax(np.where(np.isfinite(spec["L_db"]), spec["L_db"], -np.inf)))
     summ = {
@@ -119,15 +122,17 @@ def summary(spec: dict, maps: dict, rad, sig, p: dict, U: int, c0: float, modes:
         "interp_worst_err_db_at_6khz": interp_worst_err_db(sig.fs, U, 6000.0),
         "qddot_energy_frac_above_fmax": _energy_above(sig, f_max),
         "radiating_faces": " ".join(rad.faces),
-        "map_window_s": p["maps.window_s"],
         "spectrum_wall_s": walls[0],
-        "map_wall_s": walls[1],
     }
+    summ.update(_mode_bands(modes, spec))
+    if maps is None:
+        return summ
+    summ["map_window_s"] = p["maps.window_s"]
+    summ["map_wall_s"] = walls[1]
     L = maps["L_db"]
     for ip, d in enumerate(maps["distance_m"]):
         for it in range(len(maps["t_s"])):
             summ[f"map_max_db_x{band_key(float(d))}m_t{it}"] = float(np.max(L[it, ip]))
-    summ.update(_mode_bands(modes, spec))
     return summ
 
 
@@ -138,13 +143,16 @@ def run(
     params_path: str | Path = PARAMS,
     summary_path: str | Path | None = None,
     materials: str | Path | None = None,
+    maps: bool = True,
 ) -> dict:
     """Run the acoustic stage for one scenario; write its results; return its summary.
 
-    Writes ``output_dir``/spectrum_1m.npz, maps.npz and summary.json, and
-    ``summary_path`` (results/acoustic/summary.json, baseline) with the piston
-    verification errors.
+    Writes ``output_dir``/spectrum_1m.npz, maps.npz (if ``maps``) and
+    summary.json, and ``summary_path`` (results/acoustic/summary.json,
+    baseline) with the piston verification errors.
     """
+    if summary_path is not None and not maps:
+        raise ParameterError("acoustic run: the stage summary (--summary) needs the maps")
     p = load_params(params_path)
     air_ = air(materials or MATERIALS)
     modes, sig, upstream = modes_and_signals(modes_path, response_path)
@@ -158,11 +166,14 @@ def run(
         spec = spectrum_at(rad, air_.rho, air_.c, air_.p_ref, sig, point_1m(rad, p), p, U)
     wall_spec = time.perf_counter() - t0
     t0 = time.perf_counter()
-    maps = _maps(rad, air_, sig, p, U, float(np.max(modes["surf_r"])))
+    level = _maps(rad, air_, sig, p, U, float(np.max(modes["surf_r"]))) if maps else None
     wall_map = time.perf_counter() - t0
     write_npz(output_dir / "spectrum_1m.npz", spec, prov)
-    write_npz(output_dir / "maps.npz", maps, prov)
-    summ = summary(spec, maps, rad, sig, p, U, air_.c, modes, (wall_spec, wall_map))
+    if level is not None:
+        write_npz(output_dir / "maps.npz", level, prov)
+    else:  # a maps.npz of an earlier run would not belong to this spectrum
+        (output_dir / "maps.npz").unlink(missing_ok=True)
+    summ = summary(spec, level, rad, sig, p, U, air_.c, modes, (wall_spec, wall_map))
     write_json(output_dir / "summary.json", summ, prov)
     if summary_path is not None:
         summ.update(
@@ -190,9 +201,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--summary", default=None,
                    help="the stage summary results/acoustic/summary.json to write as well, "
                         "with the piston verification (baseline)")
+    p.add_argument("--no-maps", action="store_true",
+                   help="the spectrum and summary only, no SPL maps (the shunt scenarios)")
 
 
 def main(args: argparse.Namespace) -> None:
     """Run the stage for one response."""
-    s = run(args.modes, args.response, args.out, args.params, args.summary)
+    s = run(args.modes, args.response, args.out, args.params, args.summary,
+            maps=not args.no_maps)
     print(f"SPL max at 1 m: {s['spl_max_db_1m']:.1f} dB, {s['spl_max_band_hz_1m']:g} Hz band")
