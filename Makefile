@@ -16,8 +16,15 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 # Independent recipes run side by side, one per core (`make JOBS=1 ...` runs them one at a
 # time). Every step prints its own prefixed progress lines, so the log stays readable.
-JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+CORES := $(shell nproc 2>/dev/null || echo 1)
+JOBS ?= $(CORES)
 MAKEFLAGS += -j$(JOBS)
+# numpy's and scipy's BLAS (OpenBLAS) threads per recipe: the JOBS recipes that run side by
+# side share the cores, so each gets cores / JOBS threads, at least one (`make
+# BLAS_THREADS=n` to choose). The recipes' dense problems have a few hundred unknowns and
+# gain nothing from more threads, which would only spin-wait beside the other recipes.
+BLAS_THREADS ?= $(shell echo $$(( $(CORES) / $(JOBS) > 1 ? $(CORES) / $(JOBS) : 1 )))
+export OPENBLAS_NUM_THREADS := $(BLAS_THREADS)
 
 PYTHON ?= python3
 VENV   := .venv
