@@ -14,14 +14,16 @@ REGIMES_IN   := $(REGIMES_BASE) $(REGIMES_SCEN:%=$(R)/scenarios/%.json) \
 REGIMES_ARGS := --modes $(R)/modal/modes.npz --track $(R)/track/statespace.npz \
                 --params params/curving.toml --operating-point params/paper_case.toml
 # one part per shunt group: none (no shunt) first, then each scenario (added damping and
-# circuits as states), so that editing one scenario recomputes only its group
+# circuits as states), so that editing one scenario recomputes only its group; each part
+# in one process (make runs the parts and the other recipes side by side)
 REGIMES_PARTS := $(foreach g,none $(REGIMES_SCEN),$(R)/regimes/parts/$(g).json)
 
 $(R)/regimes/parts/none.json: $(REGIMES_BASE) $(SRC.squeal.regimes-part) | $(ENV)
-	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --out $@
+	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --workers 1 --out $@
 $(R)/regimes/parts/%.json: $(REGIMES_BASE) $(R)/scenarios/%.json $(R)/coupled/%/wheel_ss.npz \
     $(SRC.squeal.regimes-part) | $(ENV)
-	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --scenario $* --results $(R) --out $@
+	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --workers 1 --scenario $* --results $(R) \
+	  --out $@
 
 # (the members of a grouped rule are listed for .PRECIOUS, see the Makefile)
 GROUPED += $(R)/regimes/map.json $(R)/regimes/summary.json

@@ -108,14 +108,20 @@ def _rail_max_re_y(track: Track) -> float:
     return float(np.max(rail_mobility(track, RAIL_MARGIN_F_HZ).real))
 
 
+def rail_margins(track_arrays, rail_models=opmod.RAIL_MODELS) -> dict[str, float]:
+    """Return max_ω Re Y_rail(ω) of each lateral rail model (the wheel and shunts play no part)."""
+    return {rail: _rail_max_re_y(load_track(track_arrays, rail)) for rail in rail_models}
+
+
 def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MODELS,
-             none: bool = True):
+             none: bool = True, margins: dict[str, float] | None = None):
     """Every (rail model, shunt state) as a :class:`Variant`.
 
     ``scenarios``: {name: {"added": resolved scenario dict or None,
     "wheel_ss": coupled state space dict or None}}; ``none``: include the
-    unshunted wheel.
+    unshunted wheel; ``margins``: :func:`rail_margins`, if already computed.
     """
+    margins = rail_margins(track_arrays, rail_models) if margins is None else margins
     op = operating_point(p)
     base = as_printed_contact(p)
     f_max, f_min = p["simulation.f_max_hz"], p["simulation.f_min_hz"]
@@ -134,7 +140,7 @@ def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MOD
     out = []
     for rail in rail_models:
         track = load_track(track_arrays, rail)
-        margin = _rail_max_re_y(track)
+        margin = margins[rail]
         for shunt, wheel in wheels.items():
             model = Model(wheel, track, base, p["contact.vertical_law"])
             out.append(Variant(rail, shunt, model, real_system(model), margin))
@@ -239,7 +245,7 @@ def windows(rows: list[dict]) -> dict:
 
 
 def damping_reading_effect(modes, track_arrays, scs, base, cases: dict,
-                           none: bool = True) -> dict:
+                           none: bool = True, margins: dict[str, float] | None = None) -> dict:
     """Return the fastest root of each case under both readings of eq 1 (η as ζ, η as loss factor).
 
     Keys ``<case>__<shunt>__<reading>__sigma_max_per_s`` (and ``__label_fastest``,
@@ -253,7 +259,8 @@ def damping_reading_effect(modes, track_arrays, scs, base, cases: dict,
         for reading in opmod.WHEEL_DAMPING:
             q = dict(p)
             q["operating_point.wheel_damping"] = reading
-            for v in variants(modes, track_arrays, q, scs, rail_models=(rail,), none=none):
+            for v in variants(modes, track_arrays, q, scs, rail_models=(rail,), none=none,
+                              margins=margins):
                 if v.shunt.endswith(":coupled"):  # built with eq 1 as zeta: like with like
                     continue
                 r = evaluate(v, slope, base)
@@ -309,12 +316,14 @@ def compute_part(modes_arr, track_arr, p, p_case, scs: dict, none: bool, progres
         raise ValueError("a regime part is the unshunted group or exactly one scenario")
     base = as_printed_contact(p)
     slopes = slopes_with(marks_of(p, p_case))
-    vs = variants(modes_arr, track_arr, p, scs, none=none)
+    margins = rail_margins(track_arr)
+    vs = variants(modes_arr, track_arr, p, scs, none=none, margins=margins)
     t0 = time.perf_counter()
     rows = compute(vs, slopes, base, progress, workers)
     wall = time.perf_counter() - t0
     damping = damping_reading_effect(modes_arr, track_arr, scs, base,
-                                     {"as_printed": p, "paper_case": p_case}, none=none)
+                                     {"as_printed": p, "paper_case": p_case}, none=none,
+                                     margins=margins)
     return {"group": "none" if none else next(iter(scs)), "rows": rows,
             "slopes": [float(x) for x in slopes], "damping_reading": damping, "wall_s": wall,
             "n_variants": len(vs)}
