@@ -14,6 +14,7 @@ import pytest
 from pipeline.core.errors import ParameterError
 from pipeline.core.io import provenance, read_json, write_json, write_npz
 from pipeline.squeal import fig23_detuning, sweep
+from pipeline.squeal.sweep_table import csv_text
 
 ROOT = Path(__file__).resolve().parents[1]
 CURVING = ROOT / "params" / "curving.toml"
@@ -65,7 +66,7 @@ def test_serial_and_local_cluster_give_identical_tables(case):
         t["index"] = i
     serial = sweep.run_serial(ctx, tasks)
     dask = sweep.run_dask(ctx, tasks, n_workers=1, processes=True)
-    assert sweep.csv_text(serial) == sweep.csv_text(dask)     # bit for bit
+    assert csv_text(serial) == csv_text(dask)     # bit for bit
     assert len(serial) == len(tasks)
     assert all(np.isfinite(r["sigma_max_per_s"]) for r in serial)
 
@@ -128,7 +129,7 @@ def test_an_existing_cluster_by_its_address_gives_the_same_table(case):
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                       dashboard_address=":0", silence_logs=40) as cluster:
         remote = sweep.run_dask(ctx, tasks, scheduler=cluster.scheduler_address)
-    assert sweep.csv_text(remote) == sweep.csv_text(sweep.run_serial(ctx, tasks))
+    assert csv_text(remote) == csv_text(sweep.run_serial(ctx, tasks))
 
 
 def test_per_scenario_parts_merge_to_the_table_of_all_scenarios_at_once(case, tmp_path):

@@ -44,17 +44,15 @@ CSV's SHA-256). Figs 22 and 23 are separate actions that read the CSV
 from __future__ import annotations
 
 import argparse
-import hashlib
 import itertools
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from distributed import Client, LocalCluster, as_completed
 
 from pipeline.core.errors import ParameterError, ResultError
-from pipeline.core.io import atomic_path, provenance, read_json, read_npz, write_json
+from pipeline.core.io import provenance, read_json, read_npz
 from pipeline.core.parallel import openblas_threads
 from pipeline.core.progress import Progress
 from pipeline.scenarios import coupled as cs
@@ -72,7 +70,7 @@ from pipeline.squeal.inputs import (
 )
 from pipeline.squeal.linear import stability
 from pipeline.squeal.model import Model, Track, contact_jacobian, real_system
-from pipeline.squeal.sweep_table import csv_text
+from pipeline.squeal.sweep_table import write_outputs
 
 MODE_KEYS = ("f_hz", "zeta", "m_nd", "n_nc", "family", "phi_contact")
 
@@ -232,6 +230,7 @@ def run_serial(ctx: dict, tasks: list[dict], label: str = "sweep") -> list[dict]
 def run_dask(ctx: dict, tasks: list[dict], scheduler: str | None = None, n_workers: int = 2,
              processes: bool = True, label: str = "sweep") -> list[dict]:
     """Evaluate the points on a Dask cluster (``scheduler`` address, or a new LocalCluster)."""
+    from distributed import Client, LocalCluster, as_completed  # lazy: only a Dask run needs it
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=processes,
@@ -252,18 +251,6 @@ def run_dask(ctx: dict, tasks: list[dict], scheduler: str | None = None, n_worke
         if cluster is not None:
             cluster.close()
     return sorted(out, key=lambda r: r["index"])
-
-
-def write_outputs(results: list[dict], output: str | Path, prov: dict) -> Path:
-    """Write the CSV and its JSON record (provenance + checksum)."""
-    output = Path(output)
-    text = csv_text(results)
-    with atomic_path(output) as tmp:
-        tmp.write_text(text)
-    write_json(output.with_suffix(".json"),
-               {"csv": output.name, "csv_sha256": hashlib.sha256(text.encode()).hexdigest(),
-                "n_points": len(results)}, prov)
-    return output
 
 
 def _axis(text: str) -> np.ndarray:

@@ -5,7 +5,7 @@ Make runs a study one scenario at a time (``results/sweep/<study>/<s>.csv``,
 its points. This action concatenates the parts in the order given, numbers the
 points 0, 1, ... in that order (the numbering of the study run on all scenarios
 at once, whose grid is scenario-major: pipeline.squeal.sweep.grid), and writes
-the study's CSV and JSON record (pipeline.squeal.sweep.write_outputs). Every
+the study's CSV and JSON record (pipeline.squeal.sweep_table.write_outputs). Every
 part must come from the same study settings (study, axes, operating point,
 executor aside); a part whose record disagrees, or whose CSV does not match
 the checksum in its record, is a one-line error.
@@ -19,8 +19,7 @@ from pathlib import Path
 
 from pipeline.core.errors import ResultError
 from pipeline.core.io import provenance, read_json
-from pipeline.squeal.sweep import write_outputs
-from pipeline.squeal.sweep_table import read_results
+from pipeline.squeal.sweep_table import read_results, write_outputs
 
 
 def merge(parts: list[str | Path], output: str | Path) -> Path:

@@ -5,13 +5,18 @@ point's parameters (``study``, ``scenario``, ``gamma2``, ``speed_m_s``,
 ``detune_L``; empty where a study has no such axis), ``metric`` and ``value``.
 Values are written as ``repr`` (an exact round trip), so the figures that read
 the table back (:func:`read_results`) see the numbers the sweep computed.
+:func:`write_outputs` writes the CSV and its JSON record (provenance and the
+CSV's SHA-256).
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import io as _io
 from pathlib import Path
+
+from pipeline.core.io import atomic_path, write_json
 
 PARAM_COLS = ("study", "scenario", "gamma2", "speed_m_s", "detune_L")
 #: the numeric parameter columns (empty in the CSV where a study has no such axis)
@@ -54,3 +59,15 @@ def read_results(path: str | Path) -> list[dict]:
                     r[c] = float(row[c])
             r[row["metric"]] = float(row["value"])
     return [points[i] for i in sorted(points)]
+
+
+def write_outputs(results: list[dict], output: str | Path, prov: dict) -> Path:
+    """Write the CSV and its JSON record (provenance + checksum)."""
+    output = Path(output)
+    text = csv_text(results)
+    with atomic_path(output) as tmp:
+        tmp.write_text(text)
+    write_json(output.with_suffix(".json"),
+               {"csv": output.name, "csv_sha256": hashlib.sha256(text.encode()).hexdigest(),
+                "n_points": len(results)}, prov)
+    return output
