@@ -162,8 +162,13 @@ def solve_harmonic(a: pf.Assembled, geo: dict, k: int, n_modes: int, sigma: floa
     lam_o, z_o = sol["open"][0], orthonormal_clusters(*sol["open"], ac.M, sigma)
     z_s, z_o = z_s.astype(complex), z_o.astype(complex)
     ph_c = np.exp(1j * k * alpha * j_c)
-    if not real:  # orient each mode: the c twin (real part) moves the contact in X2, the s not
-        c2 = ph_c * (Rc @ (T[cd] @ z_s))[1]
+    # orient each mode by its contact motion in X2, c2: for 0 < k < N/2 turn it so that the
+    # c twin (real part) alone moves the contact in X2, positively; a real mode (k = 0, N/2)
+    # gets the sign that makes c2 >= 0 (the eigensolver's sign is arbitrary)
+    c2 = ph_c * (Rc @ (T[cd] @ z_s))[1]
+    if real:
+        z_s = z_s * np.where(c2.real < 0, -1.0, 1.0)
+    else:
         z_s = z_s * np.exp(-1j * np.angle(np.where(np.abs(c2) > 0, c2, 1.0)))
     tp = pf.TwoPort.of(ac)
     th = tp.theta(z_s)[:, 0]  # the sector circuit's charge per unit modal coordinate
