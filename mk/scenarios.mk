@@ -59,3 +59,7 @@ sweep: $(foreach c,$(R) $(R)/paper_case,$(c)/sweep/curving.csv $(c)/sweep/detuni
 scenarios: $(R)/paper_case/scenarios/summary.json $(R)/scenarios/summary.json ## the baseline and the four shunt scenarios of both operating cases: Figs 16-19, 21
 coupled: $(SC_COUPLED) ## fully coupled wheel + circuit state spaces, one per shunted scenario
 .PHONY: scenarios coupled
+
+# the resolved scenarios are results in their own right (and the sweep parts name them
+# only by pattern)
+ALL_TARGETS += $(SC_RESOLVED)
