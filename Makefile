@@ -64,10 +64,6 @@ include mk/cases/chain.mk
 # results of pattern rules, and every member of every grouped rule (make deletes the
 # other members of an interrupted group unless they are listed by name)
 .PRECIOUS: $(R)/% $(GROUPED)
-# no result is an intermediate file that make removes once its users are built (a file
-# reached only through pattern rules, such as a resolved scenario that only the sweep
-# parts name by pattern, would otherwise be deleted at the end of make all)
-.SECONDARY:
 
 .PHONY: all test test-slow lint bench convergence help clean clean-all env
 

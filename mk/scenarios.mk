@@ -60,6 +60,7 @@ scenarios: $(R)/paper_case/scenarios/summary.json $(R)/scenarios/summary.json ##
 coupled: $(SC_COUPLED) ## fully coupled wheel + circuit state spaces, one per shunted scenario
 .PHONY: scenarios coupled
 
-# the resolved scenarios are results in their own right (and the sweep parts name them
-# only by pattern)
+# the resolved scenarios are results in their own right; named here, they are not
+# intermediate files (the sweep parts name them only by pattern, and make deletes an
+# intermediate file at the end of the run that made it)
 ALL_TARGETS += $(SC_RESOLVED)
