@@ -43,8 +43,10 @@ include $(DEPS_MK)
 # the command every stage rule calls
 PIPE := $(PY) -m pipeline
 
-# Each mk/*.mk adds its final files to these (GROUPED: the members of grouped rules).
+# Each mk/*.mk adds its final files to these (GROUPED: the members of grouped rules,
+# KEEP: the target patterns of its pattern rules and its results named in no other list).
 GROUPED       :=
+KEEP      :=
 ALL_TARGETS   :=
 BENCH_TARGETS :=
 CONV_TARGETS  :=
@@ -61,9 +63,13 @@ include $(sort $(wildcard mk/*.mk))
 # the per-operating-case chain uses the variables of the stage files above
 include mk/cases/chain.mk
 
-# results of pattern rules, and every member of every grouped rule (make deletes the
-# other members of an interrupted group unless they are listed by name)
-.PRECIOUS: $(R)/% $(GROUPED)
+# Make deletes the target of an interrupted recipe (and every other member of a grouped
+# one) unless it is precious. A pattern in .PRECIOUS covers only the pattern rules with
+# that very target pattern, so the pattern rules' own patterns are listed (KEEP),
+# beside every named result and group member (tests/test_reliability.py checks that no
+# rule under results/ is left out).
+.PRECIOUS: $(GROUPED) $(KEEP) $(ALL_TARGETS) $(BENCH_TARGETS) $(CONV_TARGETS) \
+  $(VERIFY_TARGETS)
 
 .PHONY: all test test-slow lint bench convergence help clean clean-all env
 

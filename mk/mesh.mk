@@ -3,6 +3,7 @@
 
 MESH_GEOM := geometry/wheel.toml
 
+KEEP += $(R)/mesh/wheel_section.msh $(R)/mesh/wheelset_section.msh $(R)/mesh/wheel_solid.msh
 $(R)/mesh/wheel_section.msh: $(MESH_GEOM) params/materials.toml $(SRC.modal.mesh) | $(ENV) ## 2D meridional section of the free wheel (P2)
 	$(PIPE) modal mesh --geometry $(MESH_GEOM) --kind section --out $@
 

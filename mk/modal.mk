@@ -38,6 +38,7 @@ modal-calibrate: $(SRC.modal.calibrate) | $(ENV) ## REWRITES geometry/wheel.toml
 .PHONY: modal-calibrate
 
 # The same free wheelset to 10 kHz, for the squeal stage's mode-count study (make convergence)
+KEEP += $(R)/modal/modes_10khz/modes.npz
 $(R)/modal/modes_10khz/modes.npz: $(MODAL_IN) $(SRC.modal.run) | $(ENV)
 	nice $(PIPE) modal run $(MODAL_ARGS) --f-max 10000 --out $(R)/modal/modes_10khz
 

@@ -20,6 +20,7 @@ REGIMES_PARTS := $(foreach g,none $(REGIMES_SCEN),$(R)/regimes/parts/$(g).json)
 
 $(R)/regimes/parts/none.json: $(REGIMES_BASE) $(SRC.squeal.regimes-part) | $(ENV)
 	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --workers 1 --out $@
+KEEP += $(R)/regimes/parts/%.json
 $(R)/regimes/parts/%.json: $(REGIMES_BASE) $(R)/scenarios/%.json $(R)/coupled/%/wheel_ss.npz \
     $(SRC.squeal.regimes-part) | $(ENV)
 	nice $(PIPE) squeal regimes-part $(REGIMES_ARGS) --workers 1 --scenario $* --results $(R) \

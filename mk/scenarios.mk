@@ -32,6 +32,7 @@ CURVING       := params/curving.toml
 # 1. resolve: per-circuit R, L (the piezo stage's shunt design) and this scenario's added
 #    damping for the paper's method (zeta_added_<m>_<n>, from the reduced piezo model with
 #    the scenario's circuits)
+KEEP += $(R)/scenarios/%.json $(R)/coupled/%/wheel_ss.npz
 $(R)/scenarios/%.json: params/scenarios/%.toml $(SRC.scenarios.resolve) | $(ENV)
 	$(PIPE) scenarios resolve --scenario $< \
 	  $(if $(filter $*,$(SHUNTED)),--piezo $(PIEZO_SUMM) --coupling $(COUPLING_NPZ)) --out $@

@@ -36,6 +36,7 @@ CONV_TARGETS  += $(R)/squeal/convergence.json
 SQUEAL_SENS     := $(R)/squeal/sensitivity
 SQUEAL_SENS_ETA := 0.01 0.02
 
+KEEP += $(SQUEAL_SENS)/track_eta%/statespace.npz
 $(SQUEAL_SENS)/track_eta%/statespace.npz: params/track.toml geometry/rail_uic60.toml \
   $(SRC.track.run) | $(ENV)
 	mkdir -p $(SQUEAL_SENS)
@@ -49,6 +50,7 @@ $(R)/squeal/sensitivity.json: $(SQUEAL_IN) $(SRC.squeal.sensitivity) \
 	nice $(PIPE) squeal sensitivity $(SQUEAL_ARGS) --out $@ --t-end-s 0.5 \
 	  $(foreach e,$(SQUEAL_SENS_ETA),--track-variant $(e)=$(SQUEAL_SENS)/track_eta$(e)/statespace.npz)
 
+KEEP += $(FIG)/fig14c_squeal_sensitivity.png
 $(FIG)/fig14c_squeal_sensitivity.png: $(R)/squeal/sensitivity.json $(SRC.squeal.fig14c) | $(ENV)
 	$(PIPE) squeal fig14c --sensitivity $< --out $@
 

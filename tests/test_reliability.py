@@ -305,6 +305,35 @@ def test_editing_a_figure_module_redraws_only_that_figure(tmp_path):
         assert redo - figs <= {"report.md", "report.html"}, (module, sorted(redo - figs))
 
 
+def test_every_result_rule_is_precious():
+    """Make deletes the target of an interrupted recipe unless it is precious, and a pattern
+    in .PRECIOUS covers only the pattern rules with that very target pattern (GNU make): so
+    every pattern rule and every rule with a recipe under results/ must be listed."""
+    r = "/nonexistent/results"
+    lines = subprocess.run(["make", "-pn", f"R={r}", "help"], cwd=ROOT, capture_output=True,
+                           text=True, timeout=60).stdout.splitlines()
+    precious = {t for ln in lines if ln.startswith(".PRECIOUS:") for t in ln[10:].split()}
+    ruled = set()
+    for i, ln in enumerate(lines):
+        if not (ln.startswith(r + "/") and ":" in ln):
+            continue
+        j = i + 1
+        while j < len(lines) and lines[j].startswith("#"):
+            j += 1
+        if j < len(lines) and lines[j].startswith("\t"):  # a rule with a recipe
+            ruled |= {t for t in ln.split(":", 1)[0].split() if t.startswith(r + "/")}
+    patterns = {p for p in ruled if "%" in p}
+
+    def covered(t):
+        return t in precious or any(
+            t.startswith(a) and t.endswith(b) for a, b in (p.split("%", 1) for p in precious
+                                                            if "%" in p))
+
+    assert len(patterns) >= 9 and len(ruled) > 100
+    assert patterns <= precious, sorted(patterns - precious)
+    assert all(covered(t) for t in ruled), sorted(t for t in ruled if not covered(t))
+
+
 def test_make_j2_has_no_target_written_by_two_rules():
     out = subprocess.run(["make", "-n", "-j2", "R=/nonexistent/results", "help"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)

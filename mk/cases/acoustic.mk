@@ -41,6 +41,7 @@ $(FIG)/fig20_spl_reduction_maps$(3).png: $(1)/acoustic/compare_$(FIG20_CASE).npz
 
 # each scenario's acoustics: third-octave SPL at the 1 m point (no maps: no figure or
 # table reads a scenario's maps; Fig 20 computes its own from the responses)
+KEEP += $(1)/acoustic/%/spectrum_1m.npz $(1)/acoustic_coupled/%/spectrum_1m.npz
 $(1)/acoustic/%/spectrum_1m.npz: $(1)/squeal/%/response.npz $(ACOUSTIC_MODES) $(ACOUSTIC_PARAMS) \
     $(SRC.acoustic.run) | $(ENV)
 	nice $(PIPE) acoustic run --modes $(ACOUSTIC_MODES) --response $$< --params $(ACOUSTIC_PARAMS) \

@@ -26,6 +26,8 @@ $(FIG)/fig14a_velocity_spectrum$(3).png: $(1)/squeal/baseline/response.npz \
 	  --linear $(1)/squeal/baseline/linear.json --out $$@
 
 # a scenario's transient, paper's method: bare modes + added modal damping
+KEEP += $(1)/squeal/%/response.npz $(1)/squeal_coupled/%/response.npz \
+  $(1)/sweep/curving/%.csv $(1)/sweep/detuning/%.csv
 $(1)/squeal/%/response.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
     $$(SRC.squeal.run) $(4) | $(ENV)
 	nice $(PIPE) squeal run --modes $(MODES_NPZ) --track $(TRACK_SS) --params $(CURVING) $(2) \
