@@ -109,30 +109,42 @@ class PardisoFactor:
         True if ``A`` is positive definite (Cholesky: mtype 2 real, 4 complex);
         else LDLᵀ / LDLᴴ with Bunch-Kaufman pivoting (mtype −2 real, −4 complex
         Hermitian; MKL PARDISO reference, "pardiso" mtype table).
+    general
+        ``A`` has no symmetry: LU with partial pivoting on the whole matrix
+        (mtype 11 real, 13 complex), with PARDISO's unsymmetric defaults
+        (pivot perturbation 1e-13, scaling and weighted matching).
     """
 
-    def __init__(self, A: sp.spmatrix, spd: bool = False):
+    def __init__(self, A: sp.spmatrix, spd: bool = False, general: bool = False):
         self._pardiso = _mkl_pardiso()
         self.dtype = np.dtype(np.complex128 if np.iscomplexobj(A.data if sp.issparse(A) else A)
                               else np.float64)
-        U = sp.triu(sp.csr_matrix(A, dtype=self.dtype), format="csr")
+        cplx = self.dtype.kind == "c"
+        U = sp.csr_matrix(A, dtype=self.dtype)
+        if not general:
+            U = sp.triu(U, format="csr")
         U.sort_indices()
         U.sum_duplicates()
         # PARDISO's symmetric storage needs every diagonal entry stored.
-        if np.any(U.diagonal() == 0):
+        if not general and np.any(U.diagonal() == 0):
             raise ValueError("PARDISO symmetric storage needs a non-zero diagonal")
         self.n = U.shape[0]
         self.nnz = U.nnz
         self._data = np.ascontiguousarray(U.data)
         self._ia = np.ascontiguousarray(U.indptr, dtype=np.int32)
         self._ja = np.ascontiguousarray(U.indices, dtype=np.int32)
-        self.mtype = (2 if spd else -2) * (2 if self.dtype.kind == "c" else 1)
+        if general:
+            self.mtype = 13 if cplx else 11
+        else:
+            self.mtype = (2 if spd else -2) * (2 if cplx else 1)
         self._iparm = np.zeros(64, dtype=np.int32)
         self._iparm[0] = 1    # iparm(1): user-supplied values below
         self._iparm[1] = 2    # iparm(2): nested-dissection ordering (METIS)
-        self._iparm[9] = 8    # iparm(10): pivot perturbation 1e-8 (symmetric default)
-        self._iparm[10] = 0   # iparm(11): no scaling (symmetric default)
-        self._iparm[12] = 0   # iparm(13): no weighted matching (symmetric default)
+        # iparm(10) pivot perturbation 1e-8 / 1e-13, iparm(11) scaling and iparm(13)
+        # weighted matching off / on: PARDISO's symmetric / unsymmetric defaults
+        self._iparm[9] = 13 if general else 8
+        self._iparm[10] = 1 if general else 0
+        self._iparm[12] = 1 if general else 0
         self._iparm[17] = -1  # iparm(18) < 0: report the non-zeros of the factor
         self._iparm[34] = 1   # iparm(35): zero-based indices
         self._pt = np.zeros(64, dtype=np.int64)
@@ -185,15 +197,16 @@ class PardisoFactor:
             pass
 
 
-def factorize(A: sp.spmatrix, solver: str = "auto", spd: bool = False):
+def factorize(A: sp.spmatrix, solver: str = "auto", spd: bool = False, general: bool = False):
     """Return a function ``x = solve(b)`` for the symmetric (or complex Hermitian) sparse ``A``.
 
     ``b`` may be a vector or a 2D array of right-hand sides, real or complex. ``spd=True``
-    declares ``A`` positive definite (PARDISO then uses Cholesky).
+    declares ``A`` positive definite (PARDISO then uses Cholesky); ``general=True`` takes
+    ``A`` without any symmetry (LU; SuperLU always is one).
     """
     solver = resolve_solver(solver, A.shape[0])
     if solver == "pardiso":
-        return PardisoFactor(A, spd=spd)
+        return PardisoFactor(A, spd=spd, general=general)
     lu = spla.splu(sp.csc_matrix(A))
     if np.iscomplexobj(A.data if sp.issparse(A) else A):
         return lu.solve
