@@ -378,6 +378,12 @@ def assemble(parts: list[dict], p: dict, p_case: dict) -> tuple[dict, dict]:
     return {"rows": rows, "marks": marks}, summ
 
 
+def scenario_files(results, scs: dict) -> list[Path]:
+    """Return the input files of the loaded scenarios ``scs`` (:func:`load_scenarios`)."""
+    return [Path(results) / "scenarios" / f"{n}.json" for n in scs] + [
+        f for sc in scs.values() for f in sc["files"]]
+
+
 def prov_of(params, case, p, p_case, inputs, scenarios) -> dict:
     """Return the provenance of a map or part file: its inputs and both operating points."""
     return provenance([params, case, *inputs], {"as_printed": operating_point(p).as_dict(),
@@ -402,9 +408,8 @@ def run_map(modes, track, params, case, output, scenarios=(), results=Path("resu
             parts.append(compute_part(modes_arr, track_arr, p, p_case, g, not g, None, workers))
             prog.update(1)
     mp, summ = assemble(parts, p, p_case)
-    inputs = [modes, track] + [Path(results) / "scenarios" / f"{n}.json" for n in scenarios] + [
-        f for sc in scs.values() for f in sc["files"]]
-    prov = prov_of(params, case, p, p_case, inputs, scenarios)
+    prov = prov_of(params, case, p, p_case, [modes, track, *scenario_files(results, scs)],
+                   scenarios)
     out = Path(output)
     write_json(out / "map.json", mp, prov)
     if bench is not None:
@@ -428,14 +433,22 @@ def write_assembled(part_paths, modes, params, case, output) -> Path:
     return write_json(out / "summary.json", summ, prov)
 
 
-def add_arguments(ap: argparse.ArgumentParser) -> None:
-    """Options of ``python -m pipeline squeal regimes``."""
+def add_map_inputs(ap: argparse.ArgumentParser, track_required: bool = True) -> None:
+    """Add the inputs shared by ``squeal regimes`` and ``squeal regimes-part``."""
     ap.add_argument("--modes", required=True, help="results/modal/modes.npz")
-    ap.add_argument("--track", default=None,
-                    help="results/track/statespace.npz (needed unless --parts is given)")
+    ap.add_argument("--track", required=track_required, default=None,
+                    help="results/track/statespace.npz"
+                    + ("" if track_required else " (needed unless --parts is given)"))
     ap.add_argument("--params", required=True, help="params/curving.toml (the as-printed case)")
     ap.add_argument("--operating-point", required=True,
                     help="the paper case's operating case file (params/paper_case.toml)")
+    ap.add_argument("--workers", type=int, default=2,
+                    help="variants solved at a time in forked processes (1: serial)")
+
+
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    """Options of ``python -m pipeline squeal regimes``."""
+    add_map_inputs(ap, track_required=False)
     ap.add_argument("--parts", nargs="*", default=None,
                     help="assemble these part files (results/regimes/parts/<group>.json, "
                     "none.json first, from `squeal regimes-part`) instead of computing")
@@ -445,8 +458,6 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--results", default="results", help="results folder of the scenarios")
     ap.add_argument("--out", required=True,
                     help="the folder to write map.json and summary.json into (results/regimes)")
-    ap.add_argument("--workers", type=int, default=2,
-                    help="variants solved at a time in forked processes (1: serial)")
     ap.add_argument("--bench", default=None,
                     help="also write timings here (results/bench/regimes.json)")
 

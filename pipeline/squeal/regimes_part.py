@@ -15,21 +15,22 @@ from pathlib import Path
 
 from pipeline.core.io import read_npz, write_json
 from pipeline.core.progress import Progress
-from pipeline.squeal.regimes import compute_part, load_cases, load_scenarios, prov_of
+from pipeline.squeal.regimes import (
+    add_map_inputs,
+    compute_part,
+    load_cases,
+    load_scenarios,
+    prov_of,
+    scenario_files,
+)
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     """Options of ``python -m pipeline squeal regimes-part``."""
-    ap.add_argument("--modes", required=True, help="results/modal/modes.npz")
-    ap.add_argument("--track", required=True, help="results/track/statespace.npz")
-    ap.add_argument("--params", required=True, help="params/curving.toml (the as-printed case)")
-    ap.add_argument("--operating-point", required=True,
-                    help="the paper case's operating case file (params/paper_case.toml)")
+    add_map_inputs(ap)
     ap.add_argument("--scenario", default=None,
                     help="the scenario of this group (omit: the unshunted group)")
     ap.add_argument("--results", default="results", help="results folder of the scenario")
-    ap.add_argument("--workers", type=int, default=2,
-                    help="variants solved at a time in forked processes (1: serial)")
     ap.add_argument("--out", required=True, help="results/regimes/parts/<group>.json")
 
 
@@ -42,6 +43,5 @@ def main(a: argparse.Namespace) -> None:
     group = a.scenario or "none"
     with Progress(f"regime map, group {group}"):
         part = compute_part(modes_arr, track_arr, p, p_case, scs, not names, None, a.workers)
-    inputs = [a.modes, a.track] + [Path(a.results) / "scenarios" / f"{n}.json" for n in names] + [
-        f for sc in scs.values() for f in sc["files"]]
+    inputs = [a.modes, a.track, *scenario_files(a.results, scs)]
     write_json(a.out, part, prov_of(a.params, a.operating_point, p, p_case, inputs, names))
