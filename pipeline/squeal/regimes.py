@@ -63,6 +63,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, read_json, read_npz, write_json
@@ -153,10 +154,10 @@ def fastest_root(model: Model, rs: RealSystem, J: np.ndarray) -> dict:
     lam = np.linalg.eigvals(Acl)
     osc = lam[lam.imag > 2 * np.pi * 1.0]
     L = osc[np.argmax(osc.real)]
-    # two steps of inverse iteration, shifted a hair off the eigenvalue
-    M = Acl - (L + 1e-9 * abs(L)) * np.eye(Acl.shape[0])
-    v = np.linalg.solve(M, np.ones(Acl.shape[0], complex))
-    v = np.linalg.solve(M, v / np.linalg.norm(v))
+    # two steps of inverse iteration, shifted a hair off the eigenvalue (one LU factor)
+    lu = lu_factor(Acl - (L + 1e-9 * abs(L)) * np.eye(Acl.shape[0]), check_finite=False)
+    v = lu_solve(lu, np.ones(Acl.shape[0], complex), check_finite=False)
+    v = lu_solve(lu, v / np.linalg.norm(v), check_finite=False)
     v /= np.linalg.norm(v)
     y = rs.C @ v
     vw, vr = abs(y[2]), abs(y[4])
@@ -220,9 +221,10 @@ def compute(vs: list[Variant], slopes, base, progress=None, workers: int = 2) ->
     def one(i):
         return [evaluate(vs[i], float(s), base) for s in slopes]
 
-    done = fork_map(one, list(range(len(vs))), workers,
-                    progress=(lambda _i: progress()) if progress is not None else None,
-                    init=_single_blas_thread)
+    with openblas_threads(1):  # in this process too, so the rows do not depend on ``workers``
+        done = fork_map(one, list(range(len(vs))), workers,
+                        progress=(lambda _i: progress()) if progress is not None else None,
+                        init=_single_blas_thread)
     return [r for part in done for r in part]
 
 
