@@ -8,7 +8,7 @@
 
 REPORT := $(R)/report.md
 # the per-scenario inputs of the scenario figures, relative to a case root
-REPORT_SCEN_IN = $(SCENARIOS:%=squeal/%/response.npz) $(SCENARIOS:%=acoustic/%/spectrum_1m.npz)
+REPORT_SCEN_IN = $(SCENARIOS:%=squeal/%/contact.npz) $(SCENARIOS:%=acoustic/%/spectrum_1m.npz)
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html

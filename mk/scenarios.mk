@@ -6,11 +6,11 @@
 # Chain of scenario s (params/scenarios/s.toml), per operating case root <c>:
 #   s.toml (+ piezo/summary.json, coupling.npz)   -> scenarios/s.json
 #   scenarios/s.json + modes + piezo/coupling.npz -> coupled/s/wheel_ss.npz
-#   scenarios/s.json + modes + track + curving    -> <c>/squeal/s/response.npz
+#   scenarios/s.json + modes + track + curving    -> <c>/squeal/s/response.npz, contact.npz
 #   <c>/squeal/s/response.npz + modes             -> <c>/acoustic/s/spectrum_1m.npz
-#   coupled/s/wheel_ss.npz + modes + track        -> <c>/squeal_coupled/s/response.npz
+#   coupled/s/wheel_ss.npz + modes + track        -> <c>/squeal_coupled/s/response.npz, contact.npz
 #   <c>/squeal_coupled/s/response.npz + modes     -> <c>/acoustic_coupled/s/spectrum_1m.npz
-#   all of them                                   -> Figs 16-19, 21; <c>/scenarios/summary.json
+#   the contact.npz and spectra of all of them    -> Figs 16-19, 21; <c>/scenarios/summary.json
 # Editing one scenario file reruns only its chain (then the comparisons and report).
 
 SCENARIOS := baseline case1_rl_2_0 case2_rl_3_0 case3_r_2_0 case4_rl_multi

@@ -183,6 +183,8 @@ def test_open_circuit_wheel_through_the_squeal_integrator(tmp_path):
     run_scenario(tmp_path / "bare_open.npz", None, params, tmp_path / "sq_b", t_end_s=0.05)
     a, _ = read_npz(tmp_path / "sq_c" / "response.npz")
     b, _ = read_npz(tmp_path / "sq_b" / "response.npz")
+    for f in ("sq_c", "sq_b"):
+        (a if f == "sq_c" else b).update(read_npz(tmp_path / f / "contact.npz")[0])
     for key in ("v_wheel", "qddot", "F"):
         scale = np.abs(b[key]).max()
         assert scale > 0

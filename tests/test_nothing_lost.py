@@ -87,10 +87,17 @@ def _interrupt(src: Path, stage: str, after_s: float, *args):
     return started is not None and p.returncode != 0
 
 
+def _ok(out: subprocess.CompletedProcess) -> bool:
+    """True if make succeeded; else print its output, so that a failure says why."""
+    if out.returncode != 0:
+        print(out.stdout[-4000:], out.stderr[-4000:])
+    return out.returncode == 0
+
+
 def _trials(src, goal, outputs, stage, break_input, interrupt_edit, extra=()):
-    assert _make(src, *extra, goal).returncode == 0
+    assert _ok(_make(src, *extra, goal))
     good = _snapshot(outputs)
-    assert _make(src, *extra, "-q", goal).returncode == 0  # up to date
+    assert _ok(_make(src, *extra, "-q", goal))  # up to date
     # 1. a bad input: the stage stops with its one-line error and writes nothing
     restore = break_input()
     bad = _make(src, *extra, goal)
@@ -104,8 +111,8 @@ def _trials(src, goal, outputs, stage, break_input, interrupt_edit, extra=()):
     assert _snapshot(outputs) == good
     assert _make(src, *extra, "-q", goal).returncode != 0
     # and the next make rebuilds it
-    assert _make(src, *extra, goal).returncode == 0
-    assert _make(src, *extra, "-q", goal).returncode == 0
+    assert _ok(_make(src, *extra, goal))
+    assert _ok(_make(src, *extra, "-q", goal))
 
 
 def _edit(path: Path, old: str, new: str):
@@ -144,7 +151,7 @@ def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     io.write_npz(r / "track" / "statespace.npz", track_dict(), io.provenance())
     old = ["-o", str(r / "modal" / "modes.npz"), "-o", str(r / "track" / "statespace.npz")]
     base = r / "squeal" / "baseline"
-    outs = [base / f for f in ("response.npz", "summary.json", "linear.json")]
+    outs = [base / f for f in ("response.npz", "contact.npz", "summary.json", "linear.json")]
     outs += [r / "squeal" / "summary.json"]
     curving = tree / "params" / "curving.toml"
 

@@ -242,14 +242,20 @@ def _would_remake(r: Path, *changed: str) -> set[str]:
 
 
 def test_changing_one_scenario_reruns_only_its_chain(tmp_path):
+    """A transient writes response.npz and contact.npz in one recipe (a pattern rule with two
+    targets), through which make 4.3's dry run does not propagate: the next link, the
+    acoustics, is shown with the new transients declared new (-W) on their own."""
     r = _fake_tree(tmp_path)
-    redo = _would_remake(r, "params/scenarios/case3_r_2_0.toml")
-    must = {"scenarios/case3_r_2_0.json", "squeal/case3_r_2_0/response.npz",
+    first = _would_remake(r, "params/scenarios/case3_r_2_0.toml")
+    transients = ["squeal/case3_r_2_0/response.npz", "squeal_coupled/case3_r_2_0/response.npz"]
+    redo = first | _would_remake(r, *(str(r / f) for f in transients))
+    must = {"scenarios/case3_r_2_0.json", "squeal/case3_r_2_0/contact.npz",
             "acoustic/case3_r_2_0/spectrum_1m.npz", "coupled/case3_r_2_0/wheel_ss.npz",
-            "squeal_coupled/case3_r_2_0/response.npz",
+            "squeal_coupled/case3_r_2_0/contact.npz",
             "acoustic_coupled/case3_r_2_0/spectrum_1m.npz", "scenarios/summary.json",
             "figures/fig18_r_and_multimode_spl_velocity.png", "sweep/detuning.csv", "report.md"}
     assert must <= redo, must - redo
+    assert {"squeal/case3_r_2_0/contact.npz", "squeal_coupled/case3_r_2_0/contact.npz"} <= first
     others = [s for s in ("baseline", "case1_rl_2_0", "case2_rl_3_0", "case4_rl_multi")]
     for f in redo:
         assert not any(f"/{s}/" in f or f.endswith(f"{s}.json") for s in others), f
@@ -278,7 +284,10 @@ def test_changing_the_wheel_geometry_reruns_all_but_the_track(tmp_path):
     links = [str(r / f) for f in ("scenarios/baseline.json", "scenarios/case1_rl_2_0.json",
                                   "coupled/case1_rl_2_0/wheel_ss.npz")]
     third = _would_remake(r, "geometry/wheel.toml", *new, *links)
-    later = second | third
+    # and the acoustics: the transients (response.npz with contact.npz, one recipe) are new
+    fourth = _would_remake(r, *(str(r / f"{c}squeal/baseline/response.npz")
+                                for c in ("", "paper_case/")))
+    later = second | third | fourth
     for stage in ("squeal/", "acoustic/", "scenarios/", "coupled/", "sweep/", "regimes/",
                   "paper_case/squeal/", "paper_case/acoustic/", "paper_case/sweep/"):
         assert any(f.startswith(stage) for f in later), (stage, sorted(later))

@@ -23,13 +23,11 @@ FS = 25600.0
 F20, F30 = 363.0, 972.0
 
 
-def _response(path, a20, a30, t_end=0.25):
+def _contact(path, a20, a30, t_end=0.25):
     t = np.arange(0, t_end, 1 / FS)
     v2 = a20 * np.sin(2 * np.pi * F20 * t) + a30 * np.sin(2 * np.pi * F30 * t)
     v = np.stack([v2, 0.05 * v2], axis=1)
-    write_npz(path, {"t_s": t, "v_wheel": v, "v_rail": 0 * v, "F": 0 * v,
-                     "q": np.zeros((t.size, 1)), "qdot": np.zeros((t.size, 1)),
-                     "qddot": np.zeros((t.size, 1))}, provenance())
+    write_npz(path, {"t_s": t, "v_wheel": v, "v_rail": 0 * v, "F": 0 * v}, provenance())
 
 
 def _spectrum(path, L20, L30):
@@ -51,10 +49,10 @@ CASES = {"baseline": (1.0, 2.0, 108.0, 113.0), "case1_rl_2_0": (0.1, 2.0, 90.0, 
 
 def _case_tree(root, results, cases):
     for s, (a2, a3, L2, L3) in cases.items():
-        _response(root / "squeal" / s / "response.npz", a2, a3)
+        _contact(root / "squeal" / s / "contact.npz", a2, a3)
         _spectrum(root / "acoustic" / s / "spectrum_1m.npz", L2, L3)
         if s != "baseline":
-            _response(root / "squeal_coupled" / s / "response.npz", a2 * 0.5, a3 * 0.5)
+            _contact(root / "squeal_coupled" / s / "contact.npz", a2 * 0.5, a3 * 0.5)
             _spectrum(root / "acoustic_coupled" / s / "spectrum_1m.npz", L2 - 3, L3 - 3)
     compare(root, list(LABELS), root / "scenarios" / "summary.json",
             modal_summary=results / "modal" / "summary.json", coupled_results=results)
@@ -114,7 +112,7 @@ def test_compare_gives_reductions_figures_and_summary(tree):
 
 
 def test_compare_needs_the_baseline(tmp_path):
-    with pytest.raises(ResultError, match="baseline/response.npz"):
+    with pytest.raises(ResultError, match="baseline/contact.npz"):
         compare(tmp_path, ["baseline"], tmp_path / "s.json")
 
 

@@ -323,15 +323,17 @@ def test_stage_writes_contract_outputs(files, tmp_path):
         t_end_s=0.05,
     )
     # the figures are their own actions, drawn from the run's files
-    fig13_velocity.figure(out / "response.npz", out / "linear.json",
+    fig13_velocity.figure(out / "contact.npz", out / "linear.json",
                           tmp_path / "fig" / "fig13_velocity_time.png")
-    fig14a_spectrum.figure(out / "response.npz", out / "linear.json",
+    fig14a_spectrum.figure(out / "contact.npz", out / "linear.json",
                            tmp_path / "fig" / "fig14a_velocity_spectrum.png")
     arr, prov = io.read_npz(out / "response.npz")
+    con, prov_c = io.read_npz(out / "contact.npz")
     k = len(arr["t_s"])
+    assert prov_c == prov and np.array_equal(con["t_s"], arr["t_s"])
     assert arr["q"].shape == arr["qdot"].shape == arr["qddot"].shape == (k, len(ROWS))
-    assert arr["v_wheel"].shape == arr["v_rail"].shape == arr["F"].shape == (k, 2)
-    assert np.all(arr["F"][:, 1] >= 0) and np.all(np.isfinite(arr["q"]))
+    assert con["v_wheel"].shape == con["v_rail"].shape == con["F"].shape == (k, 2)
+    assert np.all(con["F"][:, 1] >= 0) and np.all(np.isfinite(arr["q"]))
     assert not arr["retained"][0] and np.all(arr["q"][:, 0] == 0)  # rigid mode dropped
     assert np.diff(arr["t_s"])[0] == pytest.approx(1 / 25600.0)
     assert prov["params"]["added_damping"] == {"2_0": 0.01}
@@ -444,6 +446,7 @@ def test_diverging_run_stops_with_diagnostic(tmp_path, files, monkeypatch):
             t_end_s=1.0,
         )
     assert not (out / "response.npz").exists() and not (out / "summary.json").exists()
+    assert not (out / "contact.npz").exists()
 
 
 def test_table1_linearisation_makes_axial_modes_unstable():

@@ -6,8 +6,8 @@
 # once per case by mk/cases/chain.mk.
 define CASE_REPORT
 # comparison: RMS velocities, SPL reductions, the coupled models' damping, Fig 20's extremes
-$(1)/scenarios/summary.json: $(SCENARIOS:%=$(1)/squeal/%/response.npz) \
-    $(SCENARIOS:%=$(1)/acoustic/%/spectrum_1m.npz) $(SHUNTED:%=$(1)/squeal_coupled/%/response.npz) \
+$(1)/scenarios/summary.json: $(SCENARIOS:%=$(1)/squeal/%/contact.npz) \
+    $(SCENARIOS:%=$(1)/acoustic/%/spectrum_1m.npz) $(SHUNTED:%=$(1)/squeal_coupled/%/contact.npz) \
     $(SHUNTED:%=$(1)/acoustic_coupled/%/spectrum_1m.npz) $(SC_COUPLED) \
     $(1)/acoustic/compare_$(FIG20_CASE).npz $(R)/modal/summary.json $(SRC.report.compare) | $(ENV)
 	$(PIPE) report compare --results $(1) --modal-summary $(R)/modal/summary.json \
@@ -20,7 +20,7 @@ $(FIG)/fig16_rl_single_mode_spl_velocity$(3).png: $(REPORT_SCEN_IN:%=$(1)/%) $(R
     $(SRC.report.fig16) | $(ENV)
 	$(PIPE) report fig16 --results $(1) --modal-summary $(R)/modal/summary.json --out $$@
 
-$(FIG)/fig17_rl_single_mode_spectrum$(3).png: $(SCENARIOS:%=$(1)/squeal/%/response.npz) \
+$(FIG)/fig17_rl_single_mode_spectrum$(3).png: $(SCENARIOS:%=$(1)/squeal/%/contact.npz) \
     $(R)/modal/summary.json $(SRC.report.fig17) | $(ENV)
 	$(PIPE) report fig17 --results $(1) --modal-summary $(R)/modal/summary.json --out $$@
 
@@ -28,13 +28,13 @@ $(FIG)/fig18_r_and_multimode_spl_velocity$(3).png: $(REPORT_SCEN_IN:%=$(1)/%) $(
     $(SRC.report.fig18) | $(ENV)
 	$(PIPE) report fig18 --results $(1) --modal-summary $(R)/modal/summary.json --out $$@
 
-$(FIG)/fig19_r_and_multimode_spectrum$(3).png: $(SCENARIOS:%=$(1)/squeal/%/response.npz) \
+$(FIG)/fig19_r_and_multimode_spectrum$(3).png: $(SCENARIOS:%=$(1)/squeal/%/contact.npz) \
     $(R)/modal/summary.json $(SRC.report.fig19) | $(ENV)
 	$(PIPE) report fig19 --results $(1) --modal-summary $(R)/modal/summary.json --out $$@
 
 # Fig 21: the circuits as states against the paper's added damping, per shunted scenario
 $(FIG)/fig21_coupled_vs_added_damping$(3).png: $(REPORT_SCEN_IN:%=$(1)/%) \
-    $(SHUNTED:%=$(1)/squeal_coupled/%/response.npz) $(SHUNTED:%=$(1)/acoustic_coupled/%/spectrum_1m.npz) \
+    $(SHUNTED:%=$(1)/squeal_coupled/%/contact.npz) $(SHUNTED:%=$(1)/acoustic_coupled/%/spectrum_1m.npz) \
     $(R)/modal/summary.json $(SRC.report.fig21) | $(ENV)
 	$(PIPE) report fig21 --results $(1) --modal-summary $(R)/modal/summary.json \
 	  --scenarios $(SCENARIOS) --out $$@

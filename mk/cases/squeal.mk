@@ -7,34 +7,35 @@
 # once per case by mk/cases/chain.mk.
 define CASE_SQUEAL
 # (the members of each grouped rule are listed for .PRECIOUS, see the Makefile)
-GROUPED += $(1)/squeal/baseline/response.npz $(1)/squeal/baseline/summary.json \
-  $(1)/squeal/baseline/linear.json $(1)/squeal/summary.json
+GROUPED += $(1)/squeal/baseline/response.npz $(1)/squeal/baseline/contact.npz \
+  $(1)/squeal/baseline/summary.json $(1)/squeal/baseline/linear.json $(1)/squeal/summary.json
 
 # baseline transient, its linear analysis, the stage summary
-$(1)/squeal/baseline/response.npz $(1)/squeal/baseline/summary.json $(1)/squeal/baseline/linear.json \
-  $(1)/squeal/summary.json &: $(SQUEAL_IN) $$(SRC.squeal.run) $(4) | $(ENV)
+$(1)/squeal/baseline/response.npz $(1)/squeal/baseline/contact.npz $(1)/squeal/baseline/summary.json \
+  $(1)/squeal/baseline/linear.json $(1)/squeal/summary.json &: $(SQUEAL_IN) $$(SRC.squeal.run) $(4) | $(ENV)
 	nice $(PIPE) squeal run $(SQUEAL_ARGS) $(2) --out $(1)/squeal/baseline
 
-$(FIG)/fig13_velocity_time$(3).png: $(1)/squeal/baseline/response.npz \
+$(FIG)/fig13_velocity_time$(3).png: $(1)/squeal/baseline/contact.npz \
     $(1)/squeal/baseline/linear.json $$(SRC.squeal.fig13) | $(ENV)
-	$(PIPE) squeal fig13 --response $(1)/squeal/baseline/response.npz \
+	$(PIPE) squeal fig13 --contact $(1)/squeal/baseline/contact.npz \
 	  --linear $(1)/squeal/baseline/linear.json --out $$@
 
-$(FIG)/fig14a_velocity_spectrum$(3).png: $(1)/squeal/baseline/response.npz \
+$(FIG)/fig14a_velocity_spectrum$(3).png: $(1)/squeal/baseline/contact.npz \
     $(1)/squeal/baseline/linear.json $$(SRC.squeal.fig14a) | $(ENV)
-	$(PIPE) squeal fig14a --response $(1)/squeal/baseline/response.npz \
+	$(PIPE) squeal fig14a --contact $(1)/squeal/baseline/contact.npz \
 	  --linear $(1)/squeal/baseline/linear.json --out $$@
 
 # a scenario's transient, paper's method: bare modes + added modal damping
-KEEP += $(1)/squeal/%/response.npz $(1)/squeal_coupled/%/response.npz \
+KEEP += $(1)/squeal/%/response.npz $(1)/squeal/%/contact.npz \
+  $(1)/squeal_coupled/%/response.npz $(1)/squeal_coupled/%/contact.npz \
   $(1)/sweep/curving/%.csv $(1)/sweep/detuning/%.csv
-$(1)/squeal/%/response.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
+$(1)/squeal/%/response.npz $(1)/squeal/%/contact.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
     $$(SRC.squeal.run) $(4) | $(ENV)
 	nice $(PIPE) squeal run --modes $(MODES_NPZ) --track $(TRACK_SS) --params $(CURVING) $(2) \
 	  --added-damping $$< --out $$(@D)
 
 # beyond the paper: the transient with the circuits as states, and its acoustics
-$(1)/squeal_coupled/%/response.npz: $(R)/coupled/%/wheel_ss.npz $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
+$(1)/squeal_coupled/%/response.npz $(1)/squeal_coupled/%/contact.npz: $(R)/coupled/%/wheel_ss.npz $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
     $$(SRC.squeal.run) $(4) | $(ENV)
 	nice $(PIPE) squeal run --modes $(MODES_NPZ) --track $(TRACK_SS) --params $(CURVING) $(2) \
 	  --wheel-ss $$< --out $$(@D)

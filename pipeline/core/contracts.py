@@ -77,10 +77,12 @@ for modes.npz; ``Theta`` (n, c) modal electromechanical coupling (C per unit
 modal coordinate: charge on circuit j per unit q_i at zero voltage);
 ``CS_F`` (c,) clamped capacitance of each circuit (F); ``f_open_hz`` (n,).
 
-``results/squeal/<scenario>/response.npz`` — the transient: ``t_s`` (k,),
+``results/squeal/<scenario>/response.npz`` — the transient's wheel: ``t_s`` (k,),
 ``q``, ``qdot``, ``qddot`` (k, n) wheel modal coordinates in the order of the
-modal file named in its provenance; ``v_wheel``, ``v_rail`` (k, 2) contact
-velocities [2, 3] (m/s); ``F`` (k, 2) contact forces [F2, F3] (N).
+modal file named in its provenance, ``retained`` (n,) the modes the model kept.
+``results/squeal/<scenario>/contact.npz`` — the transient at the contact point:
+``t_s`` (k,); ``v_wheel``, ``v_rail`` (k, 2) contact velocities [2, 3] (m/s);
+``F`` (k, 2) contact forces [F2, F3] (N).
 """
 
 from __future__ import annotations

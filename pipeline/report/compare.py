@@ -74,7 +74,7 @@ def compare(results: str | Path, scenarios: list[str], out_summary: str | Path,
     root = Path(results)
     data, inputs = collect(root, scenarios, coupled_results)
     if "baseline" not in data["responses"]:
-        raise ResultError(f"{root}/squeal/baseline/response.npz: missing; the comparison needs it")
+        raise ResultError(f"{root}/squeal/baseline/contact.npz: missing; the comparison needs it")
     mp = Path(modal_summary) if modal_summary is not None else root / "modal" / "summary.json"
     summ = summary(data, mode_frequencies(mp), length_s)
     if fig20_npz is not None and Path(fig20_npz).exists():

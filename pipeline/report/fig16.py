@@ -1,7 +1,7 @@
 """Fig 16: RL shunts tuned to one mode, SPL at 1 m and wheel lateral velocity (paper §4.2).
 
 Draws pipeline.report.spl_velocity for the baseline and the RL shunts tuned to
-(2,0) and to (3,0). Inputs: squeal/<s>/response.npz, acoustic/<s>/spectrum_1m.npz
+(2,0) and to (3,0). Inputs: squeal/<s>/contact.npz, acoustic/<s>/spectrum_1m.npz
 under ``--results``, results/modal/summary.json. Output: the PNG ``--out``.
 """
 

@@ -1,7 +1,7 @@
 """Fig 18: the R shunt and the multimode RL shunts, SPL at 1 m and wheel lateral velocity.
 
 Draws pipeline.report.spl_velocity for the baseline, the R shunt at (2,0) and the
-multimode RL shunts (paper §4.2). Inputs: squeal/<s>/response.npz,
+multimode RL shunts (paper §4.2). Inputs: squeal/<s>/contact.npz,
 acoustic/<s>/spectrum_1m.npz under ``--results``, results/modal/summary.json.
 Output: the PNG ``--out``.
 """

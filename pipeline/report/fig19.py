@@ -1,7 +1,7 @@
 """Fig 19: R and multimode RL shunts, spectra of the wheel's lateral velocity (paper §4.2).
 
 Draws pipeline.report.velocity_spectrum for the scenarios of Fig 18. Inputs:
-squeal/<s>/response.npz under ``--results``, results/modal/summary.json.
+squeal/<s>/contact.npz under ``--results``, results/modal/summary.json.
 Output: the PNG ``--out``.
 """
 

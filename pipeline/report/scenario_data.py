@@ -1,8 +1,8 @@
 """The scenario comparison's inputs and its signal quantities (paper §4.2).
 
 Inputs per scenario s (params/scenarios/<s>.toml), under one operating case's
-results root: the squeal transient ``squeal/<s>/response.npz`` (contract
-pipeline/core/contracts.py: t_s, v_wheel (k, 2) contact velocity [2, 3] in m/s)
+results root: the squeal transient's contact record ``squeal/<s>/contact.npz``
+(contract pipeline/core/contracts.py: t_s, v_wheel (k, 2) contact velocity [2, 3] in m/s)
 and, when the acoustic stage has run for it, the third-octave SPL at the 1 m
 point ``acoustic/<s>/spectrum_1m.npz`` (``band_fc_hz`` nominal midband
 frequencies, ``L_db`` band levels, eq 12 with the RMS pressure); the same for
@@ -46,9 +46,9 @@ FIG18_19 = ("baseline", "case3_r_2_0", "case4_rl_multi")
 #: (store, sub-folder, file, loader) of each per-scenario input; "coupled" lies under the
 #: root of the coupled models, the rest under the operating case's root
 SOURCES = (
-    ("responses", "squeal", "response.npz", "response"),
+    ("responses", "squeal", "contact.npz", "contact"),
     ("bands", "acoustic", "spectrum_1m.npz", "bands"),
-    ("coupled", "squeal_coupled", "response.npz", "response"),
+    ("coupled", "squeal_coupled", "contact.npz", "contact"),
     ("bands_c", "acoustic_coupled", "spectrum_1m.npz", "bands"),
     ("eig", "coupled", "summary.json", "json"),
 )
@@ -104,12 +104,12 @@ def reductions(bands: dict[str, tuple[np.ndarray, np.ndarray]], f_modes: dict[st
     return out
 
 
-def load_response(path: str | Path) -> dict[str, np.ndarray]:
-    """Read a squeal response (contracts.py), verified by its checksum."""
+def load_contact(path: str | Path) -> dict[str, np.ndarray]:
+    """Read a squeal transient's contact record (contracts.py), verified by its checksum."""
     arrays, prov = read_npz(path)
     for k in ("t_s", "v_wheel"):
         if k not in arrays:
-            raise ResultError(f"{path}: missing array {k!r} (contracts.py squeal response)")
+            raise ResultError(f"{path}: missing array {k!r} (contracts.py squeal contact record)")
     arrays["_operating_point"] = prov.get("params", {}).get("operating_point")
     return arrays
 
@@ -123,7 +123,7 @@ def load_bands(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     raise ResultError(f"{path}: needs arrays 'band_fc_hz' and 'L_db'")
 
 
-LOADERS = {"response": load_response, "bands": load_bands, "json": read_json}
+LOADERS = {"contact": load_contact, "bands": load_bands, "json": read_json}
 
 
 def collect(root: str | Path, scenarios, coupled_root: str | Path | None = None,

@@ -2,7 +2,7 @@
 
 One drawing for both figures; they differ in the scenarios shown (the paper's
 grouping, §4.2: Fig 16 the RL shunts tuned to one mode, Fig 18 the R shunt and
-the multimode RL shunts). Reads squeal/<s>/response.npz and
+the multimode RL shunts). Reads squeal/<s>/contact.npz and
 acoustic/<s>/spectrum_1m.npz of each scenario; output: one PNG.
 """
 

@@ -3,7 +3,7 @@
 One drawing for both figures (the scenarios differ, as in Figs 16 and 18):
 amplitude spectrum over the last ``WINDOW_S`` of each record, Hann window,
 amplitude-corrected (pipeline.report.scenario_data.velocity_spectrum).
-Reads squeal/<s>/response.npz of each scenario; output: one PNG.
+Reads squeal/<s>/contact.npz of each scenario; output: one PNG.
 """
 
 from __future__ import annotations

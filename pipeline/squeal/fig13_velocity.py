@@ -1,6 +1,6 @@
 """Fig 13: velocities at the contact point of the baseline transient, in time.
 
-Reads ``response.npz`` (``t_s``, ``v_wheel``, ``v_rail``) and ``linear.json``
+Reads ``contact.npz`` (``t_s``, ``v_wheel``, ``v_rail``) and ``linear.json``
 (``case_label``) of a run (pipeline.squeal.run); recomputes nothing. Top two
 panels: lateral and vertical velocity of wheel and rail as envelopes (min and
 max over 5 ms blocks, longer than a period above 200 Hz); bottom: the lateral
@@ -18,9 +18,9 @@ from pipeline.core import figures
 from pipeline.core.io import read_json, read_npz
 
 
-def figure(response: str | Path, linear: str | Path, path: str | Path) -> Path:
-    """Draw Fig 13 from a run's response and linear record."""
-    arr, _ = read_npz(response)
+def figure(contact: str | Path, linear: str | Path, path: str | Path) -> Path:
+    """Draw Fig 13 from a run's contact record and linear record."""
+    arr, _ = read_npz(contact)
     label = read_json(linear)["case_label"]
     t = np.asarray(arr["t_s"])
     vw, vr = np.asarray(arr["v_wheel"]), np.asarray(arr["v_rail"])
@@ -51,11 +51,11 @@ def figure(response: str | Path, linear: str | Path, path: str | Path) -> Path:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``python -m pipeline squeal fig13``."""
-    p.add_argument("--response", required=True, help="results/squeal/baseline/response.npz")
+    p.add_argument("--contact", required=True, help="results/squeal/baseline/contact.npz")
     p.add_argument("--linear", required=True, help="results/squeal/baseline/linear.json")
     p.add_argument("--out", required=True, help="the PNG to write")
 
 
 def main(args: argparse.Namespace) -> None:
     """Draw Fig 13."""
-    figure(args.response, args.linear, args.out)
+    figure(args.contact, args.linear, args.out)

@@ -1,6 +1,6 @@
 """Fig 14a: amplitude spectrum of the wheel's lateral contact velocity in the limit cycle.
 
-Reads ``response.npz`` (``t_s``, ``v_wheel``) and ``linear.json`` (eigenvalues,
+Reads ``contact.npz`` (``t_s``, ``v_wheel``) and ``linear.json`` (eigenvalues,
 retained wheel modes, store rate, case label) of a run (pipeline.squeal.run).
 The spectrum is the Hann amplitude spectrum of pipeline.core.signal over the
 limit-cycle window (pipeline.squeal.windows);
@@ -21,9 +21,9 @@ from pipeline.core.signal import amplitude_spectrum
 from pipeline.squeal.windows import limit_cycle_mask
 
 
-def figure(response: str | Path, linear: str | Path, path: str | Path) -> Path:
-    """Draw Fig 14a from a run's response and linear record."""
-    arr, _ = read_npz(response)
+def figure(contact: str | Path, linear: str | Path, path: str | Path) -> Path:
+    """Draw Fig 14a from a run's contact record and linear record."""
+    arr, _ = read_npz(contact)
     lin = read_json(linear)
     fs, label = lin["store_rate_hz"], lin["case_label"]
     labels, f_modes = lin["wheel_modes"]["labels"], np.asarray(lin["wheel_modes"]["f_hz"])
@@ -61,11 +61,11 @@ def figure(response: str | Path, linear: str | Path, path: str | Path) -> Path:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``python -m pipeline squeal fig14a``."""
-    p.add_argument("--response", required=True, help="results/squeal/baseline/response.npz")
+    p.add_argument("--contact", required=True, help="results/squeal/baseline/contact.npz")
     p.add_argument("--linear", required=True, help="results/squeal/baseline/linear.json")
     p.add_argument("--out", required=True, help="the PNG to write")
 
 
 def main(args: argparse.Namespace) -> None:
     """Draw Fig 14a."""
-    figure(args.response, args.linear, args.out)
+    figure(args.contact, args.linear, args.out)

@@ -8,8 +8,11 @@ pipeline.squeal.analysis) and writes, only once everything is computed:
 
 * ``<out>/response.npz`` per contracts.py: ``t_s``, ``q``, ``qdot``, ``qddot``
   (k, n_file) in the modal file's order, zero columns for modes not retained,
-  ``retained`` mask; ``v_wheel``, ``v_rail`` [2, 3] (m/s); ``F`` = [F2, F3]
-  total contact forces (N); stored at ``store_rate_hz``;
+  ``retained`` mask (what the acoustic stage radiates); stored at ``store_rate_hz``;
+* ``<out>/contact.npz`` per contracts.py: ``t_s``; ``v_wheel``, ``v_rail`` [2, 3]
+  (m/s); ``F`` = [F2, F3] total contact forces (N): the contact point's record,
+  a file of its own so that the figures and comparisons that draw it do not read
+  (and checksum) the modal histories, 40 times larger;
 * ``<out>/summary.json`` (flat, SI);
 * ``<out>/linear.json``: the eigenvalues, the transient's growth rates, and what
   the figures need beside the response (the retained modes' labels and
@@ -52,7 +55,8 @@ def run_scenario(
     relaxation_length_a=0.0,
     case_path=None,
 ) -> Path:
-    """Run one scenario; write ``<output>/response.npz``, ``summary.json``, ``linear.json``.
+    """Run one scenario; write ``<output>/response.npz``, ``contact.npz``, ``summary.json``,
+    ``linear.json``.
 
     ``relaxation_length_a`` > 0 (opt-in) relaxes the lateral creep force with
     L = relaxation_length_a · a (pipeline.squeal.model); 0 is the paper's model.
@@ -93,7 +97,9 @@ def run_scenario(
     write_json(out / "summary.json", summ, prov)
     if out.parent.name == "squeal" and out.name == "baseline":
         write_summary("squeal", summ, prov, results=out.parent.parent)
-    return write_npz(out / "response.npz", _arrays(model, resp, q, qd, qdd), prov)
+    response, contact = _arrays(model, resp, q, qd, qdd)
+    write_npz(out / "contact.npz", contact, prov)
+    return write_npz(out / "response.npz", response, prov)
 
 
 def _linear_record(model: Model, stab: list[dict], ana: dict, fs: float, label: str) -> dict:
@@ -109,20 +115,14 @@ def _linear_record(model: Model, stab: list[dict], ana: dict, fs: float, label: 
     }
 
 
-def _arrays(model: Model, resp: Response, q, qd, qdd) -> dict:
-    """Arrays of ``response.npz`` (contracts.py)."""
+def _arrays(model: Model, resp: Response, q, qd, qdd) -> tuple[dict, dict]:
+    """Arrays of ``response.npz`` and of ``contact.npz`` (contracts.py)."""
     retained = np.zeros(model.wheel.n_file, bool)
     retained[model.wheel.index] = True
-    return {
-        "t_s": resp.t,
-        "q": q,
-        "qdot": qd,
-        "qddot": qdd,
-        "v_wheel": resp.Y[:, 2:4],
-        "v_rail": resp.Y[:, 4:6],
-        "F": resp.F(model),
-        "retained": retained,
-    }
+    response = {"t_s": resp.t, "q": q, "qdot": qd, "qddot": qdd, "retained": retained}
+    contact = {"t_s": resp.t, "v_wheel": resp.Y[:, 2:4], "v_rail": resp.Y[:, 4:6],
+               "F": resp.F(model)}
+    return response, contact
 
 
 def add_arguments(s: argparse.ArgumentParser) -> None:
