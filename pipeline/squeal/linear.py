@@ -25,7 +25,7 @@ import numpy as np
 from pipeline.squeal.model import Model, Track, contact_jacobian, real_system, relaxed_matrix
 
 
-def stability(model: Model, tau_s: float = 0.0) -> list[dict]:
+def stability(model: Model, tau_s: float = 0.0, left: bool = True) -> list[dict]:
     """Complex eigenvalues of the system linearised about the steady curving state.
 
     Returns one entry per oscillatory eigenvalue (Im λ > 0) and per real one,
@@ -34,7 +34,8 @@ def stability(model: Model, tau_s: float = 0.0) -> list[dict]:
     share of the eigenvector's modal energy ω²|q|² + |q̇|²), ``share``.
     With ``tau_s`` > 0 the lateral force is relaxed (τ u̇2 = −u2 + J[0]·(Δv2, Δy3),
     pipeline.squeal.model) and u2 is the last state (the left vectors ``_left`` then act on
-    [x, u2]).
+    [x, u2]). ``_right`` is the (right) eigenvector; ``left=False`` skips the left ones
+    (the inverse of the eigenvector matrix), for callers that only need the roots.
     """
     rs = real_system(model)
     if tau_s > 0:
@@ -42,7 +43,7 @@ def stability(model: Model, tau_s: float = 0.0) -> list[dict]:
     else:
         Acl = rs.A + rs.B @ contact_jacobian(model) @ rs.C[:2]
     lam, V = np.linalg.eig(Acl)
-    Vinv = np.linalg.inv(V)
+    Vinv = np.linalg.inv(V) if left else None
     n = model.wheel.n
     w = model.wheel.omega
     out = []
@@ -61,7 +62,8 @@ def stability(model: Model, tau_s: float = 0.0) -> list[dict]:
                 "mode": model.wheel.labels[r],
                 "mode_index": r,
                 "share": float(e[r] / e.sum()) if e.sum() > 0 else 0.0,
-                "_left": Vinv[j],
+                "_left": Vinv[j] if left else None,
+                "_right": v,
             }
         )
     return out

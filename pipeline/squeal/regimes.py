@@ -159,18 +159,22 @@ def fastest_root(model: Model, rs: RealSystem, J: np.ndarray) -> dict:
     v = lu_solve(lu, np.ones(Acl.shape[0], complex), check_finite=False)
     v = lu_solve(lu, v / np.linalg.norm(v), check_finite=False)
     v /= np.linalg.norm(v)
-    y = rs.C @ v
-    vw, vr = abs(y[2]), abs(y[4])
     n, w = model.wheel.n, model.wheel.omega
     e = np.abs(v[:n]) ** 2 + (w * np.abs(v[n : 2 * n])) ** 2
-    ratio = float(vr / vw) if vw > 0 else float("inf")
     return {
         "sigma_max_per_s": float(L.real),
         "f_fastest_hz": float(L.imag / (2 * np.pi)),
-        "vr_over_vw": ratio,
+        "vr_over_vw": rail_over_wheel(rs, v),
         "wheel_mode_fastest": model.wheel.labels[int(np.argmax(e))],
         "n_unstable": int(np.count_nonzero(osc.real > 0)),
     }
+
+
+def rail_over_wheel(rs: RealSystem, v: np.ndarray) -> float:
+    """|v_rail,2| / |v_wheel,2| of the root with eigenvector ``v``: who leads it (> 1: the rail)."""
+    y = rs.C @ v
+    vw, vr = abs(y[2]), abs(y[4])
+    return float(vr / vw) if vw > 0 else float("inf")
 
 
 def regime(row: dict) -> str:

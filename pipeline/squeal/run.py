@@ -55,8 +55,7 @@ def run_scenario(
     relaxation_length_a=0.0,
     case_path=None,
 ) -> Path:
-    """Run one scenario; write ``<output>/response.npz``, ``contact.npz``, ``summary.json``,
-    ``linear.json``.
+    """Run one scenario; write response.npz, contact.npz, summary.json, linear.json.
 
     ``relaxation_length_a`` > 0 (opt-in) relaxes the lateral creep force with
     L = relaxation_length_a · a (pipeline.squeal.model); 0 is the paper's model.

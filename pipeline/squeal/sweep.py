@@ -69,7 +69,7 @@ from pipeline.squeal.inputs import (
     with_contact_point,
 )
 from pipeline.squeal.linear import stability
-from pipeline.squeal.model import Model, Track, contact_jacobian, real_system
+from pipeline.squeal.model import Model, Track, real_system
 from pipeline.squeal.sweep_table import write_outputs
 
 MODE_KEYS = ("f_hz", "zeta", "m_nd", "n_nc", "family", "phi_contact")
@@ -141,7 +141,8 @@ REGIME_CODE = {"stable": 0.0, "wheel": 1.0, "rail": 2.0}
 
 
 def _stability_metrics(model) -> dict[str, float]:
-    eig = stability(model)
+    eig = stability(model, left=False)
+    # the oscillatory roots (above 1 Hz, as pipeline.squeal.regimes.fastest_root takes them)
     wheel = [e for e in eig if e["f_hz"] > 1.0]
     top = max(wheel, key=lambda e: e["sigma_per_s"]) if wheel else None
     unstable = [e for e in wheel if e["sigma_per_s"] > 0]
@@ -149,9 +150,11 @@ def _stability_metrics(model) -> dict[str, float]:
            "f_squeal_hz": top["f_hz"] if top else float("nan"),
            "n_unstable": float(len(unstable)), "squeal": float(bool(unstable))}
     # who leads the fastest root: its eigenvector's rail/wheel lateral velocity ratio
-    fr = regimes.fastest_root(model, real_system(model), contact_jacobian(model))
-    out["vr_over_vw"] = fr["vr_over_vw"]
-    out["regime_code"] = REGIME_CODE[regimes.regime(fr)]
+    # (the eigenvector of the decomposition above; the regime map's inverse iteration gives
+    # the same vector, to rounding)
+    out["vr_over_vw"] = (regimes.rail_over_wheel(real_system(model), top["_right"]) if top
+                         else float("nan"))
+    out["regime_code"] = (REGIME_CODE[regimes.regime(out)] if top else float("nan"))
     for lab in ("0_0", "2_0", "3_0"):   # the paper's squealing modes (§4.1)
         own = [e["sigma_per_s"] for e in wheel if e["mode"] == lab]
         if own:
