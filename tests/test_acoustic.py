@@ -352,6 +352,21 @@ def test_empty_time_window_is_refused(wheel):
         rayleigh.pressure_at(rad, RHO, C0, sig, np.array([[0.0, 0.5, 0.3]]), [], 2)
 
 
+@pytest.mark.parametrize("U", [2, 3, 5])
+def test_interpolator_is_scipys_kaiser_fir_and_resample_poly(U):
+    """The band-limited interpolation (its own polyphase loop, so that an acoustic run does
+    not import scipy.signal) is the window-method FIR of scipy.signal.firwin applied by
+    scipy.signal.resample_poly, to rounding (1e-13 relative: a different summation order)."""
+    from scipy.signal import firwin, resample_poly
+
+    h = firwin(2 * 32 * U + 1, 1.0 / U, window=("kaiser", 10.0))
+    np.testing.assert_allclose(signals._interp_fir(U), h, rtol=0, atol=1e-14 * np.abs(h).max())
+    x = np.random.default_rng(U).standard_normal((400, 3))
+    want = resample_poly(x, U, 1, axis=0, window=h)
+    np.testing.assert_allclose(signals._interpolate(x, U), want, rtol=0,
+                               atol=1e-13 * np.abs(want).max())
+
+
 def test_interpolation_error_at_6khz_is_as_stated():
     """A 6 kHz tone delayed by arbitrary fractions of a sample through the production
     interpolation (f_s = 50 kHz): amplitude within the worst case |cos(πf/(U f_s))|, phase exact."""

@@ -1,9 +1,8 @@
 """Sampled modal accelerations and their band-limited delay (the signals the Rayleigh sum delays).
 
 Delayed signals. q̈_i is sampled at f_s; it is first upsampled by an integer U
-with a polyphase Kaiser FIR (scipy.signal.resample_poly; band-limited
-interpolation: Kaiser β = 10, 64 taps per original sample, pass band to 0.4 f_s
-with ripple ≈ 1e-5), then evaluated at t − τ_j by linear
+with a polyphase Kaiser FIR (band-limited interpolation: Kaiser β = 10, 64 taps
+per original sample, pass band to 0.4 f_s with ripple ≈ 1e-5), then evaluated at t − τ_j by linear
 interpolation on the fine grid Δ' = 1/(U f_s). Linear interpolation at a
 fractional position has the amplitude response (1 − φ) + φ e^{−iωΔ'} relative to
 the exact delay, worst at φ = 1/2: |cos(ω Δ'/2)|. U is chosen so that this worst
@@ -23,11 +22,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import firwin, resample_poly
 
 from pipeline.core.errors import ParameterError, ResultError
 
-MIN_FS_RATIO = 2.5  # f_s ≥ 2.5 f_max: resample_poly's Kaiser passband reaches ≈ 0.4 f_s
+MIN_FS_RATIO = 2.5  # f_s ≥ 2.5 f_max: the interpolator's Kaiser passband reaches ≈ 0.4 f_s
 
 
 @dataclass(frozen=True)
@@ -86,9 +84,41 @@ def _interp_fir(U: int) -> np.ndarray:
     """Low-pass FIR of the U-fold band-limited interpolation (cut-off at the original Nyquist).
 
     Kaiser window, β = 10, 2·32·U + 1 taps: transition band 0.4-0.6 f_s (original
-    rate), pass-band ripple ≈ 1e-5 (1e-4 dB) below 0.4 f_s.
+    rate), pass-band ripple ≈ 1e-5 (1e-4 dB) below 0.4 f_s. The window method
+    (Oppenheim & Schafer, Discrete-Time Signal Processing, 3rd ed., §7.5-7.6): the
+    ideal low-pass h_d[m] = (1/U) sinc(m/U) about the centre, times the Kaiser
+    window, scaled to unit gain at DC (what scipy.signal.firwin designs;
+    tests/test_acoustic.py compares them).
     """
-    return firwin(2 * _HALF * U + 1, 1.0 / U, window=("kaiser", _BETA))
+    n = 2 * _HALF * U + 1
+    m = np.arange(n) - (n - 1) / 2
+    h = np.sinc(m / U) / U * np.kaiser(n, _BETA)
+    return h / h.sum()
+
+
+def _interpolate(seg: np.ndarray, U: int) -> np.ndarray:
+    """U-fold band-limited interpolation of ``seg`` (k, n) along axis 0: (U k, n).
+
+    Zero-stuffing and the FIR of :func:`_interp_fir` (gain U), centred, in polyphase
+    form: fine sample iU + p = U Σ_r h[p + rU] seg[i + 32 − r] (zeros outside the
+    segment), the output of scipy.signal.resample_poly(seg, U, 1, window=h); this
+    loop over the 64 taps of each phase does without importing scipy.signal,
+    which took half of an acoustic run's start-up (tests/test_acoustic.py compares them).
+    """
+    h = U * _interp_fir(U)
+    k, n = seg.shape
+    pad = np.zeros((k + 2 * _HALF, n))
+    pad[_HALF : _HALF + k] = seg
+    fine = np.empty((U * k, n))
+    acc, term = np.empty((k, n)), np.empty((k, n))
+    for p in range(U):
+        acc[:] = 0.0
+        for r, g in enumerate(h[p::U]):  # seg[i + 32 − r] = pad[i + 64 − r]
+            start = 2 * _HALF - r
+            np.multiply(pad[start : start + k], g, out=term)
+            acc += term
+        fine[p::U] = acc
+    return fine
 
 
 def upsample_segment(
@@ -109,7 +139,7 @@ def upsample_segment(
     if U == 1:
         fine = seg
     else:
-        fine = resample_poly(seg, U, 1, axis=0, window=_interp_fir(U))
+        fine = _interpolate(seg, U)
     return np.ascontiguousarray(fine[PAD * U : (b - a - PAD) * U]), n_start
 
 
