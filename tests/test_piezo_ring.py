@@ -80,7 +80,6 @@ def test_shunted_receptances_equal_the_full_ring(models):
     """Reduced model with different shunts per circuit (case 4 style), and the full FE (case 1)."""
     from pipeline.piezo import shunt
 
-    pf = models["pf"]
     r, f = models["ring"], models["ring_f"]
     n = len(r.lam_s)
     w = 2 * np.pi * np.linspace(300.0, 1000.0, 7)
@@ -90,7 +89,7 @@ def test_shunted_receptances_equal_the_full_ring(models):
     H = []
     for R_ in (r, f):
         C_eff = R_.C_free - R_.Theta[:n].T @ (R_.Theta[:n] / (R_.lam_s[:n] - SIGMA)[:, None])
-        H.append(pf.reduced_receptance(w, R_.lam_s[:n], R_.Theta[:n], C_eff, Y,
+        H.append(shunt.reduced_receptance(w, R_.lam_s[:n], R_.Theta[:n], C_eff, Y,
                                        R_.phi_c[:n, 0], R_.phi_c[:n, 0], rho=R_.rho,
                                        h_res=R_.h_res))
     assert _rel(H[0], H[1]) < 1e-6

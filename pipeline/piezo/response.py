@@ -28,7 +28,6 @@ import math
 
 import numpy as np
 
-from pipeline.piezo import fe as pf
 from pipeline.piezo import shunt
 from pipeline.piezo.design import TARGETS, case_admittances
 
@@ -53,9 +52,9 @@ class ReducedModel:
     def receptance(self, w: np.ndarray, Y, damped: bool = True) -> np.ndarray:
         """Return H(ω) for admittances ``Y``; ``damped``: with eq 1's modal damping."""
         if damped:
-            return pf.reduced_receptance(w, self.lam_s, self.Theta, self.C_eff, Y, self.phi,
+            return shunt.reduced_receptance(w, self.lam_s, self.Theta, self.C_eff, Y, self.phi,
                                          self.phi, self._visc, **self.res)
-        return pf.reduced_receptance(w, self.lam_s, self.Theta, self.C_eff, Y, self.phi,
+        return shunt.reduced_receptance(w, self.lam_s, self.Theta, self.C_eff, Y, self.phi,
                                      self.phi, **self.res)
 
 

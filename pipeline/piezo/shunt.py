@@ -1,4 +1,4 @@
-"""Piezoelectric shunt design and single-mode shunted responses (paper §2.6.1, eq 13-17).
+"""Piezoelectric shunt design and shunted responses (paper §2.6.1, eq 13-17; eq 3).
 
 Single-mode model (Hagood & von Flotow, J. Sound Vib. 146(2) 1991 243-268;
 pipeline.piezo.fe eq 3 with one mode and one circuit): modal coordinate q,
@@ -151,3 +151,43 @@ def half_power_damping(omega: np.ndarray, H: np.ndarray) -> tuple[float, float, 
 def peak_damping(H: np.ndarray, H_static: float) -> float:
     """Return ζ_eq = 1/(2 max|H/H_static|) (exact for a viscously damped single mode)."""
     return 1.0 / (2.0 * np.max(np.abs(np.asarray(H) / H_static)))
+
+
+def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.ndarray,
+                       CS: np.ndarray, Y, phi_in: np.ndarray, phi_out: np.ndarray,
+                       damping=None, rho: np.ndarray | None = None,
+                       h_res: float = 0.0) -> np.ndarray:
+    """Return the receptance u_out/f_in (m/N) of the reduced model (3) with shunts.
+
+    With the static residuals of the truncated modes
+    (:func:`pipeline.piezo.fe.truncation_residuals`,
+    point receptance: in = out) the model reads
+
+        (Ω² − ω² + D) q − Θ V = φ_in f,
+        −Θᵀ q − (C_eff + Y/(jω)) V = ρ f,
+        u_out = φ_outᵀ q + ρᵀ V + h_res f.
+
+    Parameters
+    ----------
+    omega : (p,) angular frequencies (rad/s)
+    omega2_short : (k,) Ω² of the short-circuit modes
+    Theta, CS : (k, c) coupling and (c, c) capacitance (C_eff for a truncated basis)
+    Y : callable ω ↦ (c,) shunt admittances 1/Z (S); 0 = open circuit
+    phi_in, phi_out : (k,) modal amplitudes at the force and response dofs
+    damping : (k, k), callable ω ↦ (k, k), or None: the structural term added to
+        Ω² − ω² (e.g. 2jζΩω on the diagonal for viscous modal damping)
+    rho, h_res : the static residuals (None, 0: pure modal truncation)
+    """
+    k, c = Theta.shape
+    rho = np.zeros(c) if rho is None else np.asarray(rho, dtype=float)
+    out = np.empty(len(omega), dtype=complex)
+    rhs = np.concatenate([phi_in, rho]).astype(complex)
+    for n, w in enumerate(omega):
+        D = np.diag(omega2_short - w**2).astype(complex)
+        if damping is not None:
+            D = D + (damping(w) if callable(damping) else damping)
+        Ecc = -CS - np.diag(np.asarray(Y(w), dtype=complex) / (1j * w))
+        A = np.block([[D, -Theta], [-Theta.T, Ecc]])
+        x = np.linalg.solve(A, rhs)
+        out[n] = phi_out @ x[:k] + rho @ x[k:] + h_res
+    return out

@@ -17,7 +17,7 @@ Card
   wheel. It is computed here for *this* scenario's circuits, for (2,0), (3,0) and
   every group's target, the way the piezo stage computes Table 8: the lateral
   receptance H(ω) at the contact of the reduced piezo-wheel model
-  (``pipeline.piezo.fe.reduced_receptance``: short-circuit modes, Θ, the
+  (``pipeline.piezo.shunt.reduced_receptance``: short-circuit modes, Θ, the
   capacitance matrix, eq 1 damping, the circuit admittances Y = 1/(R + jωL)) over
   ±15 % of the mode, and ζ_added = 1/(2 max|H/H_static|) − ζ_eq1 with
   H_static = φ_c²/Ω² of the mode's twin seen at the contact. This equivalent
@@ -44,7 +44,7 @@ import numpy as np
 
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.modal.damping import damping_ratios
-from pipeline.piezo.fe import reduced_receptance
+from pipeline.piezo.shunt import reduced_receptance
 from pipeline.scenarios.schema import Scenario
 
 #: half width of the band around a mode searched for the peak receptance (relative)
