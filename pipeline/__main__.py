@@ -6,7 +6,9 @@ actions, ``python -m pipeline <stage> <action> --help`` the options of one.
 Each stage package has a ``cli.py`` holding ``ACTIONS``, a literal dict
 ``{action: (module, one-line help)}``; each action module defines
 ``add_arguments(parser)`` and ``main(args)``. Every action names its output with
-``--out`` (a file or a folder, as its help says). The stage table is read, and the
+``--out`` (a file or a folder, as its help says). ``<options> --then <options>``
+runs the action once per option set, in order, in one process (Make draws a figure
+of both operating cases so, paying the start-up and imports once). The stage table is read, and the
 action module imported, by name (importlib) on purpose: a command then imports
 only its own modules, so its Make prerequisites (derived from those imports by
 ``pipeline.core.deps``, which also reads the ACTIONS tables) are exactly the
@@ -68,15 +70,31 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     module, help_ = table[name]
     mod = importlib.import_module(module)
-    parser = argparse.ArgumentParser(prog=f"python -m pipeline {stage} {name}", description=help_)
+    parser = argparse.ArgumentParser(prog=f"python -m pipeline {stage} {name}", description=help_,
+                                     epilog=f"{THEN} <options>: run again with those options")
     mod.add_arguments(parser)
-    args = parser.parse_args(argv)
+    runs = [parser.parse_args(part) for part in _split(argv)]  # all parsed before any runs
     try:
-        mod.main(args)
+        for args in runs:
+            mod.main(args)
     except PipelineError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     return 0
+
+
+THEN = "--then"
+
+
+def _split(argv: list[str]) -> list[list[str]]:
+    """Return the option sets of ``argv``, separated by :data:`THEN`."""
+    parts: list[list[str]] = [[]]
+    for a in argv:
+        if a == THEN:
+            parts.append([])
+        else:
+            parts[-1].append(a)
+    return parts
 
 
 if __name__ == "__main__":

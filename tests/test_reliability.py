@@ -253,8 +253,10 @@ def test_changing_one_scenario_reruns_only_its_chain(tmp_path):
             "acoustic/case3_r_2_0/spectrum_1m.npz", "coupled/case3_r_2_0/wheel_ss.npz",
             "squeal_coupled/case3_r_2_0/contact.npz",
             "acoustic_coupled/case3_r_2_0/spectrum_1m.npz", "scenarios/summary.json",
-            "figures/fig18_r_and_multimode_spl_velocity.png", "sweep/detuning.csv", "report.md"}
+            "sweep/detuning.csv", "report.md"}
     assert must <= redo, must - redo
+    # one recipe draws a figure of both cases (a grouped rule): make names one of the two
+    assert any(f.startswith("figures/fig18_r_and_multimode_spl_velocity") for f in redo), redo
     assert {"squeal/case3_r_2_0/contact.npz", "squeal_coupled/case3_r_2_0/contact.npz"} <= first
     others = [s for s in ("baseline", "case1_rl_2_0", "case2_rl_3_0", "case4_rl_multi")]
     for f in redo:

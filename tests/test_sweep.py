@@ -113,6 +113,24 @@ def test_outputs_csv_json_and_figure(case, tmp_path):
     assert (tmp_path / "d.png").stat().st_size > 5000
 
 
+def test_one_command_draws_the_figure_of_both_cases(case, tmp_path):
+    """``<options> --then <options>`` (how Make draws a figure of both operating cases in one
+    process) runs the action once per option set; a bad second set is refused by the
+    parser before the first runs, so nothing is drawn."""
+    from pipeline.__main__ import main
+
+    csv_ = sweep.run_study("detuning", case / "modes.npz", None, CURVING, [case / "rl.json"],
+                           tmp_path / "d.csv", coupling=case / "coupling.npz", serial=True,
+                           detune_L=np.array([0.95, 1.05]))
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    with pytest.raises(SystemExit):
+        main(["squeal", "fig23", "--sweep", str(csv_), "--out", str(a), "--then", "--bogus"])
+    assert not a.exists()
+    assert main(["squeal", "fig23", "--sweep", str(csv_), "--out", str(a),
+                 "--then", "--sweep", str(csv_), "--out", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
 def test_bad_axes_and_studies():
     with pytest.raises(ParameterError, match="expected lo:hi:n"):
         sweep._axis("1:2")

@@ -24,3 +24,25 @@ include mk/cases/squeal.mk mk/cases/acoustic.mk mk/cases/report.mk
 $(foreach t,CASE_SQUEAL CASE_ACOUSTIC CASE_REPORT,$(eval $(call $(t),$(R),,_as_printed,)))
 $(foreach t,CASE_SQUEAL CASE_ACOUSTIC CASE_REPORT,\
   $(eval $(call $(t),$(PAPER_CASE_ROOT),--operating-point $(PAPER_CASE),,$(PAPER_CASE))))
+
+# The figures of both cases: one rule per figure draws the paper case's and the
+# as-printed one in one process (`<options> --then <options>`, pipeline/__main__.py), so
+# that an edit feeding both cases pays the start-up and imports once, not twice;
+# FIG_IN.<name>[_as_printed] and FIG_ARGS.<name>[_as_printed] (the templates above) are
+# each case's inputs and options. (A change to one case's results alone, e.g. to
+# params/paper_case.toml, redraws the other case's figure too: a second or two.)
+# $(1) figure name, $(2) <stage>.<action>
+define BOTH_CASES
+GROUPED += $(FIG)/$(1).png $(FIG)/$(1)_as_printed.png
+$(FIG)/$(1).png $(FIG)/$(1)_as_printed.png &: $(FIG_IN.$(1)) $(FIG_IN.$(1)_as_printed) \
+    $(SRC.$(2)) | $(ENV)
+	$(PIPE) $(subst ., ,$(2)) $(FIG_ARGS.$(1)) --out $(FIG)/$(1).png \
+	  --then $(FIG_ARGS.$(1)_as_printed) --out $(FIG)/$(1)_as_printed.png
+endef
+CASE_FIGURES := fig13_velocity_time:squeal.fig13 fig14a_velocity_spectrum:squeal.fig14a \
+  fig22_squeal_map_creepage_speed:squeal.fig22 fig23_shunt_detuning_robustness:squeal.fig23 \
+  fig14b_spl_third_octave:acoustic.fig14b fig15_spl_maps:acoustic.fig15 \
+  fig20_spl_reduction_maps:acoustic.fig20 fig16_rl_single_mode_spl_velocity:report.fig16 \
+  fig17_rl_single_mode_spectrum:report.fig17 fig18_r_and_multimode_spl_velocity:report.fig18 \
+  fig19_r_and_multimode_spectrum:report.fig19 fig21_coupled_vs_added_damping:report.fig21
+$(foreach f,$(CASE_FIGURES),$(eval $(call BOTH_CASES,$(word 1,$(subst :, ,$(f))),$(word 2,$(subst :, ,$(f))))))

@@ -1,6 +1,6 @@
-# Per operating case, the squeal stage: the baseline transient and its Figs 13, 14a, the
-# scenario transients (added damping; circuits as states) and the sweeps with their
-# Figs 22, 23 (`python -m pipeline squeal ...`).
+# Per operating case, the squeal stage: the baseline transient and the inputs of its
+# Figs 13, 14a, the scenario transients (added damping; circuits as states) and the
+# sweeps with the inputs of their Figs 22, 23 (`python -m pipeline squeal ...`).
 #
 # $(1) results root of the operating case, $(2) extra arguments of the squeal and sweep
 # commands, $(3) figure-name suffix, $(4) extra prerequisites (the case file); evaluated
@@ -15,15 +15,12 @@ $(1)/squeal/baseline/response.npz $(1)/squeal/baseline/contact.npz $(1)/squeal/b
   $(1)/squeal/baseline/linear.json $(1)/squeal/summary.json &: $(SQUEAL_IN) $$(SRC.squeal.run) $(4) | $(ENV)
 	nice $(PIPE) squeal run $(SQUEAL_ARGS) $(2) --out $(1)/squeal/baseline
 
-$(FIG)/fig13_velocity_time$(3).png: $(1)/squeal/baseline/contact.npz \
-    $(1)/squeal/baseline/linear.json $$(SRC.squeal.fig13) | $(ENV)
-	$(PIPE) squeal fig13 --contact $(1)/squeal/baseline/contact.npz \
-	  --linear $(1)/squeal/baseline/linear.json --out $$@
-
-$(FIG)/fig14a_velocity_spectrum$(3).png: $(1)/squeal/baseline/contact.npz \
-    $(1)/squeal/baseline/linear.json $$(SRC.squeal.fig14a) | $(ENV)
-	$(PIPE) squeal fig14a --contact $(1)/squeal/baseline/contact.npz \
-	  --linear $(1)/squeal/baseline/linear.json --out $$@
+# Figs 13, 14a (their rules, one per figure for both cases: mk/cases/chain.mk)
+FIG_IN.fig13_velocity_time$(3) := $(1)/squeal/baseline/contact.npz $(1)/squeal/baseline/linear.json
+FIG_ARGS.fig13_velocity_time$(3) := --contact $(1)/squeal/baseline/contact.npz \
+  --linear $(1)/squeal/baseline/linear.json
+FIG_IN.fig14a_velocity_spectrum$(3) := $$(FIG_IN.fig13_velocity_time$(3))
+FIG_ARGS.fig14a_velocity_spectrum$(3) := $$(FIG_ARGS.fig13_velocity_time$(3))
 
 # a scenario's transient, paper's method: bare modes + added modal damping
 KEEP += $(1)/squeal/%/response.npz $(1)/squeal/%/contact.npz \
@@ -49,8 +46,8 @@ $(1)/sweep/curving/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVI
 	  --speed $(SWEEP_SPEED) --out $$@
 $(1)/sweep/curving.csv: $(SCENARIOS:%=$(1)/sweep/curving/%.csv) $$(SRC.squeal.sweep-merge) | $(ENV)
 	$(PIPE) squeal sweep-merge --parts $(SCENARIOS:%=$(1)/sweep/curving/%.csv) --out $$@
-$(FIG)/fig22_squeal_map_creepage_speed$(3).png: $(1)/sweep/curving.csv $$(SRC.squeal.fig22) | $(ENV)
-	$(PIPE) squeal fig22 --sweep $(1)/sweep/curving.csv --out $$@
+FIG_IN.fig22_squeal_map_creepage_speed$(3) := $(1)/sweep/curving.csv
+FIG_ARGS.fig22_squeal_map_creepage_speed$(3) := --sweep $(1)/sweep/curving.csv
 
 $(1)/sweep/detuning/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ) $(TRACK_SS) \
     $(COUPLING_NPZ) $(CURVING) $$(SRC.squeal.sweep) $(4) | $(ENV)
@@ -59,8 +56,8 @@ $(1)/sweep/detuning/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ) 
 	  --scenarios $$< $(SWEEP_FLAGS) --out $$@
 $(1)/sweep/detuning.csv: $(SHUNTED:%=$(1)/sweep/detuning/%.csv) $$(SRC.squeal.sweep-merge) | $(ENV)
 	$(PIPE) squeal sweep-merge --parts $(SHUNTED:%=$(1)/sweep/detuning/%.csv) --out $$@
-$(FIG)/fig23_shunt_detuning_robustness$(3).png: $(1)/sweep/detuning.csv $$(SRC.squeal.fig23) | $(ENV)
-	$(PIPE) squeal fig23 --sweep $(1)/sweep/detuning.csv --out $$@
+FIG_IN.fig23_shunt_detuning_robustness$(3) := $(1)/sweep/detuning.csv
+FIG_ARGS.fig23_shunt_detuning_robustness$(3) := --sweep $(1)/sweep/detuning.csv
 
 ALL_TARGETS += $(1)/squeal/summary.json $(FIG)/fig13_velocity_time$(3).png \
   $(FIG)/fig14a_velocity_spectrum$(3).png $(1)/sweep/curving.csv $(1)/sweep/detuning.csv \
