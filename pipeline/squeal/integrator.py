@@ -366,17 +366,25 @@ def real_states(dg: Diag, resp: Response, n_x: int) -> np.ndarray:
     Z = np.hstack([resp.Zw, resp.Zt])
     X = np.zeros((Z.shape[0], n_x))
     for sz, sx, T, _ in dg.to_real:
-        X[:, sx] = (Z[:, sz] @ T.T).real
+        X[:, sx] = _real_product(Z[:, sz], T.T)
     return X
+
+
+def _real_product(Z: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Re(Z W) as two real products (half the work of the complex one)."""
+    W = np.asarray(W)
+    if not np.iscomplexobj(W):
+        return Z.real @ W
+    return Z.real @ W.real - Z.imag @ W.imag
 
 
 def modal_histories(model: Model, dg: Diag, resp: Response) -> tuple[np.ndarray, ...]:
     """q, q̇, q̈ (k, n_file) in the modal file's order (zero columns for dropped modes)."""
     k, n = resp.Zw.shape[0], model.wheel.n
     fw = -resp.U  # force on the wheel
-    q = (resp.Zw @ dg.Wq.T).real
-    qd = (resp.Zw @ dg.Wqd.T).real
-    qdd = (resp.Zw @ dg.Wqdd.T).real + fw @ np.asarray(dg.Bqdd).T
+    q = _real_product(resp.Zw, dg.Wq.T)
+    qd = _real_product(resp.Zw, dg.Wqd.T)
+    qdd = _real_product(resp.Zw, dg.Wqdd.T) + fw @ np.asarray(dg.Bqdd).T
     out = []
     for a in (q, qd, qdd):
         full = np.zeros((k, model.wheel.n_file))
