@@ -87,10 +87,12 @@ lint: $(ENV) ## ruff on the package and the tests
 	$(VENV)/bin/ruff check pipeline geometry tests
 
 # the benchmarks one at a time (side by side they would time each other), after the study
-# they copy or read is up to date, then the report that shows them
+# they copy or read is up to date; then the cost of an iteration, timed with make's own
+# job count (not JOBS=1); then the report that shows them
 bench: | $(ENV) ## timings and peak memory in results/bench/<stage>.json, then the report with them (~25 min)
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory JOBS=1 $(BENCH_TARGETS)
+	@$(MAKE) --no-print-directory iterate
 	@$(MAKE) --no-print-directory report
 
 convergence: $(CONV_TARGETS) ## mesh and time-step convergence studies (observed orders; ~12 min with -j2, 9 GB)

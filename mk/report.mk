@@ -12,8 +12,8 @@ REPORT_SCEN_IN = $(SCENARIOS:%=squeal/%/contact.npz) $(SCENARIOS:%=acoustic/%/sp
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html
-# (the iteration costs of `make bench`, when measured, are shown too: a prerequisite
-# only once the file exists, since measuring them needs everything else up to date)
+# (the iteration costs of `make iterate`, when measured, are shown too: a prerequisite
+# only once the file exists, and one make never remakes: see `iterate` below)
 $(REPORT) $(R)/report.html &: $(SRC.report.report) params/paper_values.toml params/paper_case.toml \
            $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) $(wildcard $(R)/bench/iterate.json) | $(ENV)
 	$(PIPE) report report --results $(R) --paper params/paper_values.toml --out $(REPORT)
@@ -25,9 +25,12 @@ ALL_TARGETS += $(REPORT) $(R)/report.html
 
 # make bench: what a design iteration costs (pipeline/report/iterate.py): on a scratch copy of
 # the repository and its up-to-date results, a shunt, a patch and a wheel edit, each followed
-# by `make all`, timed with its peak memory; then `make all` from a copy without results
-$(R)/bench/iterate.json: $(SRC.report.iterate) $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) \
-    | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
-	$(PIPE) report iterate --out $@
-
-BENCH_TARGETS += $(R)/bench/iterate.json
+# by `make all`, timed with its peak memory; then `make all` from a copy without results.
+# No file rule for results/bench/iterate.json: the benchmark times `make all` itself (it
+# needs every result up to date, and takes a quarter of an hour), so with a rule the
+# report's prerequisite on it would rerun it after every edit. The report shows the last
+# measurement when there is one (for make, a source file).
+iterate: | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
+	@$(MAKE) --no-print-directory all
+	$(PIPE) report iterate --out $(R)/bench/iterate.json
+.PHONY: iterate

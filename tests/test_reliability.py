@@ -264,6 +264,19 @@ def test_changing_one_scenario_reruns_only_its_chain(tmp_path):
         assert not f.startswith(("modal/", "piezo/", "track/", "mesh/")), f
 
 
+def test_an_edit_redraws_the_report_but_does_not_rerun_the_iteration_benchmark(tmp_path):
+    """The report shows the last iteration benchmark when there is one; the benchmark
+    (a quarter of an hour, timing `make all` itself) must not be rerun by the next
+    edit's `make all`, which it would refuse as not up to date."""
+    r = _fake_tree(tmp_path)
+    bench = r / "bench" / "iterate.json"
+    bench.parent.mkdir(parents=True, exist_ok=True)
+    bench.touch()
+    out = _dry(r, "-n", "-W", "params/scenarios/case3_r_2_0.toml", "all")
+    assert out.returncode == 0, out.stderr
+    assert "report report" in out.stdout and "report iterate" not in out.stdout
+
+
 def test_changing_the_wheel_geometry_reruns_all_but_the_track(tmp_path):
     """Shown link by link: GNU make 4.3's dry run does not propagate through grouped
     targets (`a b &: ...`, used by the mesh/modal/piezo/squeal/acoustic rules), so the

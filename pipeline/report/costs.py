@@ -29,11 +29,11 @@ def cost_lines(results: Path) -> list[str]:
     lines = ["## What an iteration costs", ""]
     path = results / "bench" / "iterate.json"
     if not path.exists():
-        return lines + ["Not measured yet: `make bench` writes `results/bench/iterate.json` "
-                        "(and then this section).", ""]
+        return lines + ["Not measured yet: `make iterate` (part of `make bench`) writes "
+                        "`results/bench/iterate.json` (and then this section).", ""]
     rec = read_json(path)
     load = ", ".join(f"{x:.2f}" for x in rec["load_average_1_5_15_before"])
-    lines += [f"Measured by `make bench` (`pipeline/report/iterate.py`) at "
+    lines += [f"Measured by `make iterate` (`pipeline/report/iterate.py`) at "
               f"{rec['_provenance']['time_utc']}, make jobs: {rec['make_jobs']}, load average "
               f"before (1, 5, 15 min): {load}. Each edit is applied to a scratch copy after "
               "the previous one and followed by `make all`.", "",

@@ -82,9 +82,16 @@ def _tree_rss(proc: psutil.Process) -> int:
     return total
 
 
+#: what a calling make puts in the environment (its flags and jobserver; the variables
+#: set on its command line, e.g. ``make bench``'s JOBS=1; the BLAS threads it exports):
+#: the timed make must pick its own defaults, as a user's ``make all`` does
+_MAKE_ENV = ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "JOBS", "CORES", "BLAS_THREADS",
+             "OPENBLAS_NUM_THREADS")
+
+
 def _user_env() -> dict:
     """Return the environment of a user's own ``make`` (not a sub-make of ``make bench``)."""
-    return {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    return {k: v for k, v in os.environ.items() if k not in _MAKE_ENV}
 
 
 def timed_make(root: Path, *args: str, log: Path) -> dict:
