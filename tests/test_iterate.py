@@ -63,9 +63,12 @@ def test_cost_section_shows_each_measurement_beside_its_goal(tmp_path):
     for i, (key, *_rest) in enumerate(costs.ROWS):
         rec.update({f"{key}_wall_s": 10.0 + i, f"{key}_peak_rss_gb": 1.5,
                     f"{key}_files_written": 7})
+    rec["iterate_shunt_reference_s"] = 1.234
     write_json(tmp_path / "bench" / "iterate.json", rec, provenance())
     rows = [line for line in costs.cost_lines(tmp_path) if line.startswith("| ")][1:]
     assert len(rows) == len(costs.ROWS)
     for i, (row, (_, _, goal_s, _)) in enumerate(zip(rows, costs.ROWS, strict=True)):
         cells = [c.strip() for c in row.strip("|").split("|")]
         assert cells[2] == f"{10 + i}" and cells[3] == f"{goal_s:.0f}" and cells[5] == "7"
+        assert cells[6] == ("1.23" if i == 0 else "-")  # the machine's speed, when recorded
+

@@ -37,15 +37,21 @@ def cost_lines(results: Path) -> list[str]:
               f"{rec['_provenance']['time_utc']}, make jobs: {rec['make_jobs']}, load average "
               f"before (1, 5, 15 min): {load}. Each edit is applied to a scratch copy after "
               "the previous one and followed by `make all`.", "",
-              "| edit | rebuilds | wall (s) | goal (s) | peak memory (GB) | result files written |",
-              "|---|---|---|---|---|---|"]
+              "| edit | rebuilds | wall (s) | goal (s) | peak memory (GB) | result files written "
+              "| reference workload before (s) |",
+              "|---|---|---|---|---|---|---|"]
     for key, what, goal_s, goal_gb in ROWS:
         edit = rec.get(f"{key}_edit", "")
         gb = f"{rec[f'{key}_peak_rss_gb']:.2f}" + (f" (goal {goal_gb:g})" if goal_gb else "")
         lines.append(f"| {key.replace('iterate_', '')}{(': ' + edit) if edit else ''} | "
                      f"{what} | {rec[f'{key}_wall_s']:.0f} | {goal_s:.0f} | {gb} | "
-                     f"{rec[f'{key}_files_written']} |")
+                     f"{rec[f'{key}_files_written']} | {_ref(rec, key)} |")
     return lines + [""]
+
+
+def _ref(rec: dict, key: str) -> str:
+    v = rec.get(f"{key}_reference_s")
+    return "-" if v is None else f"{v:.2f}"
 
 
 def verify_lines() -> list[str]:

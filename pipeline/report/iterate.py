@@ -26,7 +26,8 @@ after is recorded: the machines are shared.
 Output: ``--out`` (``results/bench/iterate.json``): ``iterate_<edit>_wall_s``,
 ``iterate_<edit>_peak_rss_gb``, ``iterate_<edit>_files_written`` (result files
 the rebuild wrote), ``make_all_wall_s``, ``make_all_peak_rss_gb``, ``make_jobs`` and
-``load_average_1_5_15`` before and after.
+``load_average_1_5_15`` before and after, and ``*_reference_s``: a fixed one-core
+workload timed before each step (:func:`reference_s`), how fast the shared machine was.
 """
 
 from __future__ import annotations
@@ -40,11 +41,13 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import psutil
 
 from pipeline.core import paths
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, write_json
+from pipeline.core.parallel import openblas_threads
 
 #: (file, text, replacement, what it is) of each edit, applied in this order
 EDITS = {
@@ -134,6 +137,22 @@ def scratch_copy(dest: Path, with_results: bool) -> Path:
     return dest
 
 
+def reference_s() -> float:
+    """Seconds of a fixed workload on one core: 50 eigenvalue problems of 300 states.
+
+    The machines are shared, and the same rebuild's time drifts with the host's speed
+    (without any steal time showing): this number, measured before each step, says
+    how fast the machine was then, so that runs can be compared (a workload like the
+    regime map's and the sweeps').
+    """
+    a = np.random.default_rng(0).standard_normal((300, 300))
+    with openblas_threads(1):
+        t0 = time.perf_counter()
+        for _ in range(50):
+            np.linalg.eigvals(a)
+        return time.perf_counter() - t0
+
+
 def _up_to_date(root: Path) -> bool:
     r = subprocess.run(["make", "-C", str(root), "-q", "all"], capture_output=True,
                        env=_user_env())
@@ -149,6 +168,7 @@ def run(out: Path, work: Path, jobs: str | None) -> dict:
     if not _up_to_date(edited):
         raise ResultError("results/ is not up to date with the sources: run `make all` first")
     for name, (rel, old, new, what) in EDITS.items():
+        rec[f"iterate_{name}_reference_s"] = reference_s()
         replace_once(edited / rel, old, new)
         print(f"[iterate] {name}: {rel}: {what}", flush=True)
         m = timed_make(edited, *make_args, log=work / f"{name}.log")
@@ -161,6 +181,7 @@ def run(out: Path, work: Path, jobs: str | None) -> dict:
         print(f"[iterate] {name}: {m['wall_s']:.1f} s, {m['peak_rss_gb']:.2f} GB", flush=True)
     clean = scratch_copy(work / "clean", with_results=False)
     print("[iterate] make all from a clean copy", flush=True)
+    rec["make_all_reference_s"] = reference_s()
     m = timed_make(clean, *make_args, log=work / "make_all.log")
     rec["make_all_wall_s"] = m["wall_s"]
     rec["make_all_peak_rss_gb"] = m["peak_rss_gb"]
