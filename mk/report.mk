@@ -30,7 +30,7 @@ ALL_TARGETS += $(REPORT) $(R)/report.html
 # needs every result up to date, and takes a quarter of an hour), so with a rule the
 # report's prerequisite on it would rerun it after every edit. The report shows the last
 # measurement when there is one (for make, a source file).
-iterate: | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
+iterate: $(SRC.report.iterate) | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
 	@$(MAKE) --no-print-directory all
 	$(PIPE) report iterate --out $(R)/bench/iterate.json
 .PHONY: iterate
