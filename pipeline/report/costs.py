@@ -36,7 +36,9 @@ def cost_lines(results: Path) -> list[str]:
     lines += [f"Measured by `make iterate` (`pipeline/report/iterate.py`) at "
               f"{rec['_provenance']['time_utc']}, make jobs: {rec['make_jobs']}, load average "
               f"before (1, 5, 15 min): {load}. Each edit is applied to a scratch copy after "
-              "the previous one and followed by `make all`.", "",
+              "the previous one and followed by `make all`. The reference workload (50 "
+              "eigenvalue problems of 300 states on one core, timed before each step) says "
+              "how fast the shared machine was then: compare runs at similar references.", "",
               "| edit | rebuilds | wall (s) | goal (s) | peak memory (GB) | result files written "
               "| reference workload before (s) |",
               "|---|---|---|---|---|---|---|"]
