@@ -30,7 +30,7 @@ $(foreach t,CASE_SQUEAL CASE_ACOUSTIC CASE_REPORT,\
 # that an edit feeding both cases pays the start-up and imports once, not twice;
 # FIG_IN.<name>[_as_printed] and FIG_ARGS.<name>[_as_printed] (the templates above) are
 # each case's inputs and options. (A change to one case's results alone, e.g. to
-# params/paper_case.toml, redraws the other case's figure too: a second or two.)
+# params/paper_case.toml, redraws the other case's figure too.)
 # $(1) figure name, $(2) <stage>.<action>
 define BOTH_CASES
 GROUPED += $(FIG)/$(1).png $(FIG)/$(1)_as_printed.png

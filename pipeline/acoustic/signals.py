@@ -103,7 +103,7 @@ def _interpolate(seg: np.ndarray, U: int) -> np.ndarray:
     form: fine sample iU + p = U Σ_r h[p + rU] seg[i + 32 − r] (zeros outside the
     segment), the output of scipy.signal.resample_poly(seg, U, 1, window=h); this
     loop over the 64 taps of each phase does without importing scipy.signal,
-    which took half of an acoustic run's start-up (tests/test_acoustic.py compares them).
+    a large share of an acoustic run's start-up (tests/test_acoustic.py compares them).
     """
     h = U * _interp_fir(U)
     k, n = seg.shape
