@@ -16,8 +16,8 @@ Two evaluators share that interpolation (and agree to round-off, tested):
   times at many points (the Fig 15 maps; numba, parallel over points);
 * :func:`pressure_series` — per field point, one FIR kernel per mode on the
   fine grid (the panel weights W_ij split linearly onto the two fine delay bins
-  around τ_j), convolved with the upsampled q̈_i by FFT: long records at few
-  points (spectra, Fig 14b, Fig 20 RMS maps).
+  around τ_j), folded with the interpolation FIR and applied to q̈_i by FFT at
+  the original rate: long records at few points (spectra, Fig 14b, Fig 20 RMS maps).
 
 Field points on or behind the radiating surface are refused (eq 11 holds only in
 front of it). Output: pressures in Pa.
@@ -32,7 +32,7 @@ from scipy.fft import irfft, next_fast_len, rfft
 
 from pipeline.acoustic.kernels import delay_sum, kernels, panel_signals
 from pipeline.acoustic.radiator import Radiator
-from pipeline.acoustic.signals import PAD, Signals, upsample_segment
+from pipeline.acoustic.signals import Signals, fine_filter, segment, upsample_segment
 from pipeline.core.errors import ParameterError
 
 
@@ -144,11 +144,22 @@ def pressure_series_many(
 ) -> np.ndarray:
     """Pressure records at several points for several responses sampled alike.
 
-    For each point the per-mode FIR kernels g_i[k] (panel weights split onto the
-    fine delay grid, delays measured from a whole-sample delay D common to all
-    points) are built once and applied to every response by FFT convolution with
-    its upsampled q̈_i. Returns (len(sigs), N, n1 − n0) pressures (Pa), or
-    ``reduce(p)`` per record (e.g. the mean square) with shape (len(sigs), N).
+    For each point the per-mode FIR kernels g_i[k] on the fine grid (panel weights
+    split onto the fine delay bins, delays measured from a whole-sample delay D
+    common to all points) act on the upsampled q̈_i, and the record is read at
+    every U-th fine sample (the original samples). Both steps are linear and
+    time-invariant, so they are done at the original rate: with h the
+    interpolation FIR on the zero-stuffed signal (centre C = 32 U,
+    :func:`pipeline.acoustic.signals.fine_filter`),
+
+        p[n] = (ρ0/2π) Σ_i Σ_l d_i[l] q̈_i[n − D + C/U − l],    d_i[l] = (g_i ∗ h)[l U],
+
+    the same sums as convolving the upsampled signals on the fine grid, in 1/U of
+    the transform length (tests compare with :func:`pressure_at`'s direct
+    delay-and-sum). d_i comes from an FFT convolution on the fine grid (kernel
+    length only), then one FFT convolution per point and response at the original
+    rate. Returns (len(sigs), N, n1 − n0) pressures (Pa), or ``reduce(p)`` per
+    record (e.g. the mean square) with shape (len(sigs), N).
     """
     pts = check_points(rad, points)
     if n1 <= n0:
@@ -158,32 +169,39 @@ def pressure_series_many(
     D = math.floor(tau_lo * fs)  # whole original samples of delay
     tau0 = D / fs
     fsf = fs * U
-    L = math.floor((tau_hi - tau0) * fsf) + 2
-    Lo = math.ceil(L / U) + 1
-    s0 = n0 - D - Lo
-    N = next_fast_len((n1 - D - s0) * U + L)
+    L = math.floor((tau_hi - tau0) * fsf) + 2  # fine kernel length
+    h, centre = fine_filter(U)
+    Ld = (L - 1 + h.size - 1) // U + 1  # taps of d_i at the original rate
+    a = n0 - D + centre // U - (Ld - 1)  # first original sample the window reads
+    b = n1 - D + centre // U  # one past the last
+    M = n1 - n0
+    Nc = next_fast_len(b - a + Ld - 1)  # linear convolution at the original rate
+    Nf = next_fast_len(L + h.size - 1)  # kernel ∗ interpolation FIR on the fine grid
+    H = rfft(h, Nf)
+    segs = [segment(sig.qddot, a, b) for sig in sigs]
     # modes whose q̈ is identically zero over the segment (not retained by the
     # squeal model, or silent) contribute nothing: they are skipped (exact)
-    lo, hi = max(s0 - PAD, 0), max(min(n1 - D + PAD, sigs[0].qddot.shape[0]), 0)
     active = np.zeros(rad.n_modes, bool)
-    for sig in sigs:
-        active |= np.any(sig.qddot[lo:hi] != 0.0, axis=0)
+    for seg in segs:
+        active |= np.any(seg != 0.0, axis=0)
     if not np.any(active):
         active[0] = True
     act = np.nonzero(active)[0]
-    Q = [rfft(upsample_segment(sig, s0, n1 - D, U, act)[0], N, axis=0) for sig in sigs]
+    # spectra as (mode, frequency), contiguous like each point's kernel spectra: the
+    # sum over modes runs over rows in memory order
+    Q = [np.ascontiguousarray(rfft(seg[:, act], Nc, axis=0).T) for seg in segs]
     mu, inv, cm = rad.cos_table()
     inv = np.ascontiguousarray(inv[act])
     u_act = np.ascontiguousarray(rad.u_lat[act])
-    F = (np.arange(n0, n1) - D - s0) * U
     scale = rho0 / (2 * np.pi)
-    shape = (len(sigs), pts.shape[0]) if reduce else (len(sigs), pts.shape[0], n1 - n0)
+    shape = (len(sigs), pts.shape[0]) if reduce else (len(sigs), pts.shape[0], M)
     out = np.zeros(shape)
     for ip, pt in enumerate(pts):
         g = kernels(pt, rad.xyz, rad.area, rad.seg, cm, inv, u_act, c0, tau0, fsf, L)
-        G = rfft(g, N, axis=1)
+        d = irfft(rfft(g, Nf, axis=1) * H, Nf, axis=1)[:, : (Ld - 1) * U + 1 : U]
+        G = rfft(d, Nc, axis=1)
         for k, Qk in enumerate(Q):
-            p = irfft(np.einsum("ki,ik->k", Qk, G), N)[F] * scale
+            p = irfft(np.einsum("ik,ik->k", Qk, G), Nc)[Ld - 1 : Ld - 1 + M] * scale
             out[k, ip] = reduce(p) if reduce else p
     return out
 

@@ -96,6 +96,18 @@ def _interp_fir(U: int) -> np.ndarray:
     return h / h.sum()
 
 
+def fine_filter(U: int) -> tuple[np.ndarray, int]:
+    """Return the U-fold interpolation as one FIR on the zero-stuffed signal: (taps, centre).
+
+    Fine sample x (fine index 0 at original sample 0) of :func:`upsample_segment` is
+    Σ_j taps[x − jU + centre] q[j]: the taps are U times :func:`_interp_fir` about
+    its centre 32 U; for U = 1 the signal itself (one unit tap).
+    """
+    if U == 1:
+        return np.ones(1), 0
+    return U * _interp_fir(U), _HALF * U
+
+
 def _interpolate(seg: np.ndarray, U: int) -> np.ndarray:
     """U-fold band-limited interpolation of ``seg`` (k, n) along axis 0: (U k, n).
 
@@ -105,7 +117,7 @@ def _interpolate(seg: np.ndarray, U: int) -> np.ndarray:
     loop over the 64 taps of each phase does without importing scipy.signal,
     a large share of an acoustic run's start-up (tests/test_acoustic.py compares them).
     """
-    h = U * _interp_fir(U)
+    h = fine_filter(U)[0]
     k, n = seg.shape
     pad = np.zeros((k + 2 * _HALF, n))
     pad[_HALF : _HALF + k] = seg
@@ -121,6 +133,15 @@ def _interpolate(seg: np.ndarray, U: int) -> np.ndarray:
     return fine
 
 
+def segment(q: np.ndarray, a: int, b: int) -> np.ndarray:
+    """Rows a ≤ j < b of q (k, n), zeros outside the record (at rest before and after)."""
+    seg = np.zeros((b - a, q.shape[1]))
+    lo, hi = max(a, 0), min(b, q.shape[0])
+    if hi > lo:
+        seg[lo - a : hi - a] = q[lo:hi]
+    return seg
+
+
 def upsample_segment(
     sig: Signals, n_start: int, n_stop: int, U: int, cols=None
 ) -> tuple[np.ndarray, int]:
@@ -130,12 +151,7 @@ def upsample_segment(
     original sample ``n_start`` (only the modes ``cols`` if given).
     """
     a, b = n_start - PAD, n_stop + PAD
-    q = sig.qddot if cols is None else sig.qddot[:, cols]
-    k, n = q.shape
-    seg = np.zeros((b - a, n))
-    lo, hi = max(a, 0), min(b, k)
-    if hi > lo:
-        seg[lo - a : hi - a] = q[lo:hi]
+    seg = segment(sig.qddot if cols is None else sig.qddot[:, cols], a, b)
     if U == 1:
         fine = seg
     else:
