@@ -441,21 +441,20 @@ def name_surfaces(params: Mapping[str, Any], dim_tags, tol: float = 1e-5) -> dic
     takes the name of the segment within ``tol`` (m). Surfaces off the wheel
     boundary (e.g. a patch's free faces) are returned under ``None``.
     """
-    samples = []
-    for seg in wheel_outline(params):
-        samples.append((seg.name, sample_segment(seg)))
+    segs = [(seg.name, sample_segment(seg)) for seg in wheel_outline(params)]
     out: dict[str, list[int]] = {}
     for d, t in dim_tags:
         if d != 2:
             continue
         votes: dict[str | None, int] = {}
-        for x in _inside_points(gmsh, t):
-            ry = np.array([math.hypot(x[0], x[2]), x[1]])
-            best, dist = None, tol
-            for name, pts in samples:
-                dd = _dist_to_polyline(ry, pts)
-                if dd < dist:
-                    best, dist = name, dd
+        x = np.array(_inside_points(gmsh, t)).reshape(-1, 3)
+        ry = np.column_stack([np.hypot(x[:, 0], x[:, 2]), x[:, 1]])
+        # each point takes the first segment at the least distance below tol
+        dist = np.column_stack([_dist_to_polyline(ry, pts) for _, pts in segs] or
+                               [np.full(len(ry), np.inf)])
+        near = np.argmin(dist, axis=1)
+        for i, k in enumerate(near):
+            best = segs[k][0] if dist[i, k] < tol else None
             votes[best] = votes.get(best, 0) + 1
         name = max(votes, key=votes.get) if votes else None
         out.setdefault(name, []).append(t)
@@ -474,12 +473,14 @@ def _inside_points(gmsh, tag: int, n: int = 7) -> list[np.ndarray]:
     return pts
 
 
-def _dist_to_polyline(q: np.ndarray, pts: np.ndarray) -> float:
+def _dist_to_polyline(q: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Distance (m) of each point q (m, 2) to the polyline through pts (p, 2)."""
     a, b = pts[:-1], pts[1:]
     ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30),
+    qa = q[:, None, :] - a[None]  # (m, p − 1, 2)
+    t = np.clip(np.einsum("mij,ij->mi", qa, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30),
                 0, 1)
-    return float(np.min(np.linalg.norm(a + t[:, None] * ab - q, axis=1)))
+    return np.min(np.linalg.norm(qa - t[..., None] * ab, axis=2), axis=1)
 
 
 def build_solid(params: Mapping[str, Any], out_msh: str | Path, h: float | None = None,

@@ -153,6 +153,11 @@ def peak_damping(H: np.ndarray, H_static: float) -> float:
     return 1.0 / (2.0 * np.max(np.abs(np.asarray(H) / H_static)))
 
 
+#: frequencies per batched solve of :func:`reduced_receptance` (bounds its memory: 256
+#: systems of 60 unknowns are 15 MB)
+_BATCH = 256
+
+
 def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.ndarray,
                        CS: np.ndarray, Y, phi_in: np.ndarray, phi_out: np.ndarray,
                        damping=None, rho: np.ndarray | None = None,
@@ -179,15 +184,21 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
     rho, h_res : the static residuals (None, 0: pure modal truncation)
     """
     k, c = Theta.shape
+    omega = np.asarray(omega, dtype=float)
     rho = np.zeros(c) if rho is None else np.asarray(rho, dtype=float)
-    out = np.empty(len(omega), dtype=complex)
     rhs = np.concatenate([phi_in, rho]).astype(complex)
-    for n, w in enumerate(omega):
-        D = np.diag(omega2_short - w**2).astype(complex)
+    out = np.empty(omega.size, dtype=complex)
+    dk, dc = np.arange(k), k + np.arange(c)
+    for lo in range(0, omega.size, _BATCH):  # one batched LAPACK solve per block of ω
+        w = omega[lo : lo + _BATCH]
+        A = np.zeros((w.size, k + c, k + c), dtype=complex)
+        A[:, dk, dk] = omega2_short - w[:, None] ** 2
         if damping is not None:
-            D = D + (damping(w) if callable(damping) else damping)
-        Ecc = -CS - np.diag(np.asarray(Y(w), dtype=complex) / (1j * w))
-        A = np.block([[D, -Theta], [-Theta.T, Ecc]])
-        x = np.linalg.solve(A, rhs)
-        out[n] = phi_out @ x[:k] + rho @ x[k:] + h_res
+            A[:, :k, :k] += np.stack([damping(x) for x in w]) if callable(damping) else damping
+        A[:, :k, k:] = -Theta
+        A[:, k:, :k] = -Theta.T
+        A[:, k:, k:] = -CS
+        A[:, dc, dc] -= np.stack([np.asarray(Y(x), dtype=complex) for x in w]) / (1j * w[:, None])
+        x = np.linalg.solve(A, np.broadcast_to(rhs, (w.size, k + c))[..., None])[..., 0]
+        out[lo : lo + _BATCH] = x[:, :k] @ phi_out + x[:, k:] @ rho + h_res
     return out
