@@ -9,6 +9,11 @@
 REPORT := $(R)/report.md
 # the per-scenario inputs of the scenario figures, relative to a case root
 REPORT_SCEN_IN = $(SCENARIOS:%=squeal/%/contact.npz) $(SCENARIOS:%=acoustic/%/spectrum_1m.npz)
+# the scenarios Figs 16-17 and Figs 18-19 draw (FIG16_17, FIG18_19 of
+# pipeline/report/scenario_data.py; tests/test_report.py checks that the lists agree), so
+# that an edit of one scenario redraws only the pair that shows it
+FIG16_17_SCEN := baseline case1_rl_2_0 case2_rl_3_0
+FIG18_19_SCEN := baseline case3_r_2_0 case4_rl_multi
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html

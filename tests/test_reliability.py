@@ -257,6 +257,8 @@ def test_changing_one_scenario_reruns_only_its_chain(tmp_path):
     assert must <= redo, must - redo
     # one recipe draws a figure of both cases (a grouped rule): make names one of the two
     assert any(f.startswith("figures/fig18_r_and_multimode_spl_velocity") for f in redo), redo
+    # Figs 16-17 do not show case 3: they are not redrawn
+    assert not any(f.startswith(("figures/fig16_", "figures/fig17_")) for f in redo), redo
     assert {"squeal/case3_r_2_0/contact.npz", "squeal_coupled/case3_r_2_0/contact.npz"} <= first
     others = [s for s in ("baseline", "case1_rl_2_0", "case2_rl_3_0", "case4_rl_multi")]
     for f in redo:

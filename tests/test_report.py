@@ -274,3 +274,17 @@ def test_report_html_is_self_contained_and_every_figure_loads(tree, tmp_path):
     n_png = len(list((tree / "figures").glob("*.png")))
     assert total == n_png and ok == total and total > 0
     assert tables >= 3 and empty == 0
+
+
+def test_the_scenario_figures_depend_on_the_scenarios_they_draw():
+    """mk/report.mk names the scenarios of Figs 16-17 and 18-19 for make's prerequisites
+    (an edit of one scenario redraws only the pair that shows it); they must be the
+    groups the figures draw."""
+    from pipeline.report import scenario_data
+
+    text = (ROOT / "mk" / "report.mk").read_text()
+    for var, group in (("FIG16_17_SCEN", scenario_data.FIG16_17),
+                       ("FIG18_19_SCEN", scenario_data.FIG18_19)):
+        m = re.search(rf"^{var} := (.*)$", text, re.M)
+        assert m, f"{var} is not defined in mk/report.mk"
+        assert tuple(m.group(1).split()) == group, (var, m.group(1), group)

@@ -19,14 +19,16 @@ $(1)/scenarios/summary.json: $(SCENARIOS:%=$(1)/squeal/%/contact.npz) \
 # circuits as states against the paper's added damping, per shunted scenario. The rules,
 # one per figure drawing it for both cases, are in mk/cases/chain.mk: here are this
 # case's inputs and options.
-FIG_IN.fig16_rl_single_mode_spl_velocity$(3) := $(REPORT_SCEN_IN:%=$(1)/%) $(R)/modal/summary.json
+FIG_IN.fig16_rl_single_mode_spl_velocity$(3) := $(FIG16_17_SCEN:%=$(1)/squeal/%/contact.npz) \
+  $(FIG16_17_SCEN:%=$(1)/acoustic/%/spectrum_1m.npz) $(R)/modal/summary.json
 FIG_ARGS.fig16_rl_single_mode_spl_velocity$(3) := --results $(1) --modal-summary $(R)/modal/summary.json
-FIG_IN.fig17_rl_single_mode_spectrum$(3) := $(SCENARIOS:%=$(1)/squeal/%/contact.npz) \
+FIG_IN.fig17_rl_single_mode_spectrum$(3) := $(FIG16_17_SCEN:%=$(1)/squeal/%/contact.npz) \
   $(R)/modal/summary.json
 FIG_ARGS.fig17_rl_single_mode_spectrum$(3) := --results $(1) --modal-summary $(R)/modal/summary.json
-FIG_IN.fig18_r_and_multimode_spl_velocity$(3) := $(REPORT_SCEN_IN:%=$(1)/%) $(R)/modal/summary.json
+FIG_IN.fig18_r_and_multimode_spl_velocity$(3) := $(FIG18_19_SCEN:%=$(1)/squeal/%/contact.npz) \
+  $(FIG18_19_SCEN:%=$(1)/acoustic/%/spectrum_1m.npz) $(R)/modal/summary.json
 FIG_ARGS.fig18_r_and_multimode_spl_velocity$(3) := --results $(1) --modal-summary $(R)/modal/summary.json
-FIG_IN.fig19_r_and_multimode_spectrum$(3) := $(SCENARIOS:%=$(1)/squeal/%/contact.npz) \
+FIG_IN.fig19_r_and_multimode_spectrum$(3) := $(FIG18_19_SCEN:%=$(1)/squeal/%/contact.npz) \
   $(R)/modal/summary.json
 FIG_ARGS.fig19_r_and_multimode_spectrum$(3) := --results $(1) --modal-summary $(R)/modal/summary.json
 FIG_IN.fig21_coupled_vs_added_damping$(3) := $(REPORT_SCEN_IN:%=$(1)/%) \
