@@ -3,9 +3,11 @@
 * :func:`delay_sum`: direct delay-and-sum of panel signals at uniformly spaced
   output times (linear interpolation on the fine grid);
 * :func:`panel_signals`: lateral acceleration of each panel from the per-segment
-  harmonic amplitudes (Σ_m cos(m θ_j) a[s_j, m, k]);
-* :func:`kernels`: per-mode FIR kernels on the fine delay grid at one field point
-  (each panel weight split linearly onto the two fine delay bins around τ_j).
+  harmonic amplitudes (Σ_m cos(m θ_j) a[s_j, m, k]).
+
+The per-mode FIR kernels of pipeline.acoustic.rayleigh are a sparse product
+instead (as fast, and a process that only computes spectra then never starts
+numba's compiler, about 1 s).
 
 Inputs and outputs are plain arrays (units in each docstring); nothing here reads
 or writes files.
@@ -14,8 +16,6 @@ or writes files.
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 try:  # numba is a pinned dependency; the fallback keeps the module importable anywhere
     from numba import njit, prange
@@ -77,27 +77,3 @@ def panel_signals(a, seg, theta, mu, out):  # pragma: no cover - numba
             c = math.cos(mu[m] * theta[j])
             for k in range(nf):
                 out[j, k] += c * a[s, m, k]
-
-
-@njit(cache=True)
-def kernels(point, xyz, area, seg, cosm, inv, u_lat, c0, tau0, fsf, L):  # pragma: no cover - numba
-    """Per-mode FIR kernels g[i, k] on the fine delay grid (delays relative to tau0)."""
-    n = u_lat.shape[0]
-    P = xyz.shape[0]
-    g = np.zeros((n, L))
-    for j in range(P):
-        dx = point[0] - xyz[j, 0]
-        dy = point[1] - xyz[j, 1]
-        dz = point[2] - xyz[j, 2]
-        R = math.sqrt(dx * dx + dy * dy + dz * dz)
-        xf = (R / c0 - tau0) * fsf
-        b = int(math.floor(xf))
-        f = xf - b
-        w = area[j] / R
-        s = seg[j]
-        for i in range(n):
-            c = w * u_lat[i, s] * cosm[inv[i], j]
-            g[i, b] += (1.0 - f) * c
-            g[i, b + 1] += f * c
-    return g
-

@@ -16,8 +16,9 @@ Two evaluators share that interpolation (and agree to round-off, tested):
   times at many points (the Fig 15 maps; numba, parallel over points);
 * :func:`pressure_series` — per field point, one FIR kernel per mode on the
   fine grid (the panel weights W_ij split linearly onto the two fine delay bins
-  around τ_j), folded with the interpolation FIR and applied to q̈_i by FFT at
-  the original rate: long records at few points (spectra, Fig 14b, Fig 20 RMS maps).
+  around τ_j, :func:`fir_kernels`, a sparse product), folded with the
+  interpolation FIR and applied to q̈_i by FFT at the original rate: long records
+  at few points (spectra, Fig 14b, Fig 20 RMS maps).
 
 Field points on or behind the radiating surface are refused (eq 11 holds only in
 front of it). Output: pressures in Pa.
@@ -28,9 +29,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.fft import irfft, next_fast_len, rfft
 
-from pipeline.acoustic.kernels import delay_sum, kernels, panel_signals
+from pipeline.acoustic.kernels import delay_sum, panel_signals
 from pipeline.acoustic.radiator import Radiator
 from pipeline.acoustic.signals import Signals, fine_filter, segment, upsample_segment
 from pipeline.core.errors import ParameterError
@@ -124,6 +126,25 @@ def pressure_at(
     return out * (rho0 / (2 * np.pi))
 
 
+def fir_kernels(wt: np.ndarray, xyz: np.ndarray, point: np.ndarray, c0: float, tau0: float,
+                fsf: float, L: int) -> np.ndarray:
+    """Per-mode FIR kernels g[i, k] (modes, L) on the fine delay grid at one field point.
+
+    Panel j's weight ``wt[j, i]`` (:meth:`Radiator.weights`) over R_j goes to the two
+    fine bins around its delay x_j = (R_j/c0 − tau0)·fsf, split linearly,
+    (1 − φ_j) to ⌊x_j⌋ and φ_j to ⌊x_j⌋ + 1: g = Sᵀ-weighted sums, with S the
+    (L, panels) sparse matrix of those two entries per panel.
+    """
+    R = np.sqrt(((point - xyz) ** 2).sum(axis=1))
+    x = (R / c0 - tau0) * fsf
+    b = np.floor(x).astype(np.intp)
+    phi = x - b
+    P = R.size
+    S = sp.csr_matrix((np.concatenate([(1.0 - phi) / R, phi / R]),
+                       (np.concatenate([b, b + 1]), np.tile(np.arange(P), 2))), shape=(L, P))
+    return (S @ wt).T
+
+
 def pressure_series(
     rad: Radiator, rho0: float, c0: float, sig: Signals, point: np.ndarray, n0: int, n1: int, U: int
 ) -> np.ndarray:
@@ -190,14 +211,12 @@ def pressure_series_many(
     # spectra as (mode, frequency), contiguous like each point's kernel spectra: the
     # sum over modes runs over rows in memory order
     Q = [np.ascontiguousarray(rfft(seg[:, act], Nc, axis=0).T) for seg in segs]
-    mu, inv, cm = rad.cos_table()
-    inv = np.ascontiguousarray(inv[act])
-    u_act = np.ascontiguousarray(rad.u_lat[act])
+    wt = np.ascontiguousarray(rad.weights()[:, act])  # (P, modes): point-independent
     scale = rho0 / (2 * np.pi)
     shape = (len(sigs), pts.shape[0]) if reduce else (len(sigs), pts.shape[0], M)
     out = np.zeros(shape)
     for ip, pt in enumerate(pts):
-        g = kernels(pt, rad.xyz, rad.area, rad.seg, cm, inv, u_act, c0, tau0, fsf, L)
+        g = fir_kernels(wt, rad.xyz, pt, c0, tau0, fsf, L)
         d = irfft(rfft(g, Nf, axis=1) * H, Nf, axis=1)[:, : (Ld - 1) * U + 1 : U]
         G = rfft(d, Nc, axis=1)
         for k, Qk in enumerate(Q):
