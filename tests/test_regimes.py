@@ -63,6 +63,58 @@ def test_fastest_root_matches_the_full_eigendecomposition(tree, slope):
         assert row["wheel_mode_fastest"] == top["mode"]
 
 
+def _with_unreached(wheel, f_file, f_hz, zeta) -> dict:
+    """A coupled-wheel state space (pipeline.scenarios.coupled's layout: [q̇, q] of the
+    retained modes first) with extra oscillators the contact force does not reach, as a
+    mode's antisymmetric twin with the circuit combinations that drive only it."""
+    Aw, Bw, Cv, Cd = wheel.state_space()
+    n, N = wheel.n, Aw.shape[0]
+    k = 2 * len(f_hz)
+    A = np.zeros((N + k, N + k))
+    A[:N, :N] = Aw
+    for i, (f, z) in enumerate(zip(f_hz, zeta, strict=True)):
+        w, j = 2 * np.pi * f, N + 2 * i
+        A[j : j + 2, j : j + 2] = [[-2 * z * w, -w * w], [1.0, 0.0]]
+    pad = np.zeros((2, k))
+    return {"A": A, "B": np.vstack([Bw, np.zeros((k, 2))]), "C_vel": np.hstack([Cv, pad]),
+            "C_disp": np.hstack([Cd, pad]), "A_qdd": np.hstack([Aw[:n], np.zeros((n, k))]),
+            "B_qdd": Bw[:n], "f_hz": f_file, "index": wheel.index}
+
+
+def test_unreached_states_keep_their_roots_and_the_map_point_its_values(tree):
+    """The per-slope problems without the states the contact cannot reach give the map
+    point of the full matrix: the fastest root to 1e-9 (a fixed root where it is the
+    least damped), its eigenvector's outputs to 1e-6, the same labels and counts."""
+    vs0, base = _variants(tree)
+    modes, _ = io.read_npz(tree / "modes.npz")
+    p = sq_inputs.with_contact_point(sq_inputs.load_params(), modes)
+    tr, _ = io.read_npz(tree / "statespace.npz")
+    # twins of (2,0) and (3,0); the second is the least damped root of all
+    f_tw, z_tw = [366.0, 975.0], [0.002, 1e-6]
+    ss = _with_unreached(vs0[0].model.wheel, modes["f_hz"], f_tw, z_tw)
+    vs = [v for v in regimes.variants(modes, tr, p, {"tw": {"added": None, "wheel_ss": ss}})
+          if v.shunt == "tw:coupled"]
+    assert len(vs) == 3
+    slow = -z_tw[1] * 2 * np.pi * f_tw[1]
+    fixed_root_fastest = False
+    for v in vs:
+        reached = regimes.reachable_part(v.rs)
+        assert reached is not None and reached.fixed.size == 2 * len(f_tw)
+        assert np.allclose(np.sort(np.abs(reached.fixed)),
+                           np.repeat(2 * np.pi * np.array(f_tw), 2), rtol=1e-9)
+        for slope in (-8.0, -2.0, 5.0, 11.7):
+            full, red = regimes.evaluate(v, slope, base), regimes.evaluate(v, slope, base, reached)
+            for k in ("sigma_max_per_s", "f_fastest_hz"):
+                assert red[k] == pytest.approx(full[k], rel=1e-9, abs=1e-9), (v.rail_model, slope)
+            assert red["vr_over_vw"] == pytest.approx(full["vr_over_vw"], rel=1e-6, abs=1e-12)
+            for k in ("wheel_mode_fastest", "label_fastest", "regime", "n_unstable"):
+                assert red[k] == full[k], (v.rail_model, slope, k)
+            fixed_root_fastest |= red["sigma_max_per_s"] == pytest.approx(slow, rel=1e-9)
+    assert fixed_root_fastest  # the fixed-root path was taken at least once
+    # a wheel whose every mode moves at the contact: nothing to split off
+    assert all(regimes.reachable_part(v.rs) is None for v in vs0)
+
+
 def test_regimes_and_rail_margin(tree):
     vs, base = _variants(tree)
     by = {(v.rail_model, v.shunt): v for v in vs}

@@ -36,6 +36,17 @@ The fastest root's eigenvector comes from two steps of inverse iteration on
 its eigenvalue (the eigenvalues alone are three times cheaper than the full
 eigendecomposition; tests compare with numpy's eigenvectors).
 
+States the contact force cannot reach keep their eigenvalues at every slope:
+with an orthonormal basis [Z1, Z2] in which Z2 spans the left eigenvectors w of
+A with |wᴴB| < 1e-10 |w||B| (e.g. the modes antisymmetric about the contact
+plane, and the circuit combinations that drive only them), A + BJC is block
+triangular, [[Z1ᵀ(A + BJC)Z1, ·], [0, Z2ᵀAZ2]] (B has no Z2 part, and Z2ᵀAZ1 = 0).
+Each slope then solves only the reached block, and the fixed eigenvalues of
+Z2ᵀAZ2 (computed once per variant) join the search for the fastest root
+(:func:`reachable_part`, on the balanced matrix; where the dropped coupling or
+the invariance defect exceeds 1e-10, the full matrix is solved). The eigenvector
+is still that of the full matrix (tests compare both routes).
+
 The same linear analysis runs inside every transient (``linear.json``); the map
 is the check that the operating cases sit where the map says
 (``summary.json``: ``consistent_*``).
@@ -63,7 +74,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg import eig, lu_factor, lu_solve, matrix_balance
 
 from pipeline.core.errors import ParameterError, ResultError
 from pipeline.core.io import provenance, read_json, read_npz, write_json
@@ -148,17 +159,74 @@ def variants(modes, track_arrays, p, scenarios: dict, rail_models=opmod.RAIL_MOD
     return out
 
 
-def fastest_root(model: Model, rs: RealSystem, J: np.ndarray) -> dict:
-    """Return the oscillatory root of x' = (A + B J C) x with the largest growth rate."""
+#: relative size below which the contact's coupling to a state is taken as none (module card)
+UNREACHED_TOL = 1e-10
+
+
+@dataclass
+class Reached:
+    """The block of x' = (A + B J C) x that the contact force reaches, and the rest's roots."""
+
+    A: np.ndarray  # (r, r) Z1ᵀ A Z1 (balanced coordinates)
+    B: np.ndarray  # (r, 2) Z1ᵀ B
+    C: np.ndarray  # (2, r) C[:2] Z1
+    fixed: np.ndarray  # eigenvalues of Z2ᵀ A Z2, the same at every J
+    to_full: np.ndarray  # (n, r) D Z1: a root of the block has eigenvector D Z1 y (y its own)
+
+
+def reachable_part(rs: RealSystem, tol: float = UNREACHED_TOL) -> Reached | None:
+    """Split off the states the contact force cannot reach (module card); None: none found.
+
+    Also None where the split is not clean to ``tol`` (the dropped coupling
+    |Z2ᵀB|/|B| or the invariance defect |Z2ᵀAZ1|/|A|): the caller solves the full matrix.
+    """
+    A, (s, _) = matrix_balance(rs.A, permute=False, separate=True)  # D⁻¹ A D, D = diag(s)
+    B, C = rs.B / s[:, None], rs.C[:2] * s
+    _, W = eig(A, left=True, right=False)
+    W = W / np.linalg.norm(W, axis=0)
+    drop = np.linalg.norm(W.conj().T @ B, axis=1) < tol * np.linalg.norm(B)
+    d = int(np.count_nonzero(drop))
+    if d == 0:
+        return None
+    # a real orthonormal basis of the dropped left eigenvectors (Re, Im of each pair)
+    U, sv, _ = np.linalg.svd(np.hstack([W[:, drop].real, W[:, drop].imag]), full_matrices=False)
+    if np.count_nonzero(sv > 1e-8 * sv[0]) != d:
+        return None
+    Q = np.linalg.qr(U[:, :d], mode="complete")[0]
+    Z1, Z2 = Q[:, d:], Q[:, :d]
+    defect = max(np.linalg.norm(Z2.T @ B) / np.linalg.norm(B),
+                 np.linalg.norm(Z2.T @ A @ Z1) / np.linalg.norm(A))
+    if defect > tol:
+        return None
+    return Reached(Z1.T @ A @ Z1, Z1.T @ B, C @ Z1, np.linalg.eigvals(Z2.T @ A @ Z2),
+                   s[:, None] * Z1)
+
+
+def fastest_root(model: Model, rs: RealSystem, J: np.ndarray, reached: Reached | None = None
+                 ) -> dict:
+    """Return the oscillatory root of x' = (A + B J C) x with the largest growth rate.
+
+    ``reached``: :func:`reachable_part` of ``rs``, if any (the eigenvalues then come
+    from its block and its fixed roots; a root of the block has the eigenvector of
+    the block, mapped back, and a fixed root that of the full matrix).
+    """
     Acl = rs.A + rs.B @ J @ rs.C[:2]
-    lam = np.linalg.eigvals(Acl)
-    osc = lam[lam.imag > 2 * np.pi * 1.0]
-    L = osc[np.argmax(osc.real)]
-    # two steps of inverse iteration, shifted a hair off the eigenvalue (one LU factor)
-    lu = lu_factor(Acl - (L + 1e-9 * abs(L)) * np.eye(Acl.shape[0]), check_finite=False)
-    v = lu_solve(lu, np.ones(Acl.shape[0], complex), check_finite=False)
-    v = lu_solve(lu, v / np.linalg.norm(v), check_finite=False)
-    v /= np.linalg.norm(v)
+    if reached is None:
+        lam = np.linalg.eigvals(Acl)
+        n_block = lam.size
+    else:
+        Ar = reached.A + reached.B @ J @ reached.C
+        lam = np.concatenate([np.linalg.eigvals(Ar), reached.fixed])
+        n_block = Ar.shape[0]
+    osc = np.flatnonzero(lam.imag > 2 * np.pi * 1.0)
+    i = osc[np.argmax(lam[osc].real)]
+    L = lam[i]
+    if reached is not None and i < n_block:
+        v = reached.to_full @ _inverse_iteration(Ar, L)
+        v /= np.linalg.norm(v)
+    else:
+        v = _inverse_iteration(Acl, L)
+    osc = lam[osc]
     n, w = model.wheel.n, model.wheel.omega
     e = np.abs(v[:n]) ** 2 + (w * np.abs(v[n : 2 * n])) ** 2
     return {
@@ -168,6 +236,14 @@ def fastest_root(model: Model, rs: RealSystem, J: np.ndarray) -> dict:
         "wheel_mode_fastest": model.wheel.labels[int(np.argmax(e))],
         "n_unstable": int(np.count_nonzero(osc.real > 0)),
     }
+
+
+def _inverse_iteration(M: np.ndarray, L: complex) -> np.ndarray:
+    """Return the unit eigenvector of M at its eigenvalue L (two shifted steps, one LU)."""
+    lu = lu_factor(M - (L + 1e-9 * abs(L)) * np.eye(M.shape[0]), check_finite=False)
+    v = lu_solve(lu, np.ones(M.shape[0], complex), check_finite=False)
+    v = lu_solve(lu, v / np.linalg.norm(v), check_finite=False)
+    return v / np.linalg.norm(v)
 
 
 def rail_over_wheel(rs: RealSystem, v: np.ndarray) -> float:
@@ -184,14 +260,17 @@ def regime(row: dict) -> str:
     return "rail" if row["vr_over_vw"] > 1.0 else "wheel"
 
 
-def evaluate(v: Variant, slope: float, base) -> dict:
-    """One map point: the variant at friction slope ``slope`` (row of ``map.json``)."""
+def evaluate(v: Variant, slope: float, base, reached: Reached | None = None) -> dict:
+    """One map point: the variant at friction slope ``slope`` (row of ``map.json``).
+
+    ``reached``: :func:`reachable_part` of the variant's system, if any.
+    """
     k = opmod.creep_factor_for_slope(base, slope)
     c_state = opmod.with_creep_factor(base, k)
     model = replace(v.model, contact=c_state)
     J = contact_jacobian(model)  # [[c, μ2 k_h], [0, k_h]]
     c = float(J[0, 0])
-    r = fastest_root(model, v.rs, J)
+    r = fastest_root(model, v.rs, J, reached)
     row = {
         "slope": float(slope),  # reached within eq 7-9 to brentq's 1e-13 (tests)
         "creep_reduction_factor": float(k),
@@ -223,7 +302,8 @@ def compute(vs: list[Variant], slopes, base, progress=None, workers: int = 2) ->
     thread (pipeline.core.parallel); the rows are those of the serial loop, in its order.
     """
     def one(i):
-        return [evaluate(vs[i], float(s), base) for s in slopes]
+        reached = reachable_part(vs[i].rs)
+        return [evaluate(vs[i], float(s), base, reached) for s in slopes]
 
     with openblas_threads(1):  # in this process too, so the rows do not depend on ``workers``
         done = fork_map(one, list(range(len(vs))), workers,
