@@ -34,8 +34,9 @@ ALL_TARGETS += $(REPORT) $(R)/report.html
 # No file rule for results/bench/iterate.json: the benchmark times `make all` itself (it
 # needs every result up to date, and takes a quarter of an hour), so with a rule the
 # report's prerequisite on it would rerun it after every edit. The report shows the last
-# measurement when there is one (for make, a source file).
+# measurement when there is one (for make, a source file), redrawn at the end.
 iterate: $(SRC.report.iterate) | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
 	@$(MAKE) --no-print-directory all
 	$(PIPE) report iterate --out $(R)/bench/iterate.json
+	@$(MAKE) --no-print-directory $(REPORT)
 .PHONY: iterate
