@@ -272,6 +272,30 @@ def coarse_run(tmp_path_factory):
     return tmp, summary
 
 
+def test_the_squeal_cutoff_only_drops_low_axle_bending_modes_of_the_wheelset(coarse_run):
+    """On a modal run of the real wheelset (coarse mesh): below the squeal stage's f_min
+    lie only m = 1 / axle modes coupled to the contact, and (0,0) lies above f_min.
+
+    Fails if the modal model or params/curving.toml's f_min change so that the cut-off
+    would remove a wheel-web mode. (A coarse mesh stiffens the modes: it moves (0,0)
+    away from f_min, but could lift an axle mode above it, which this test would not
+    see at this mesh.)
+    """
+    from pipeline.core.io import read_npz
+    from pipeline.squeal import inputs as sq_inputs
+
+    tmp, _ = coarse_run
+    md, _ = read_npz(tmp / "modal" / "modes.npz")
+    f_min = sq_inputs.load_params()["simulation.f_min_hz"]
+    f, fam, m = md["f_hz"], md["family"].astype(str), md["m_nd"]
+    coupled = np.abs(md["phi_contact"]).max(axis=1) > 1e-9 * np.abs(md["phi_contact"]).max()
+    low = coupled & (fam != "rigid") & (f > 1.0) & (f < f_min)
+    assert np.any(low)  # the axle-bending modes the cut-off exists for are there
+    assert np.all((m[low] == 1) | (fam[low] == "axle"))
+    f00 = f[(fam == "axial") & (m == 0) & (md["n_nc"] == 0)]
+    assert f00.size and f00.min() > f_min
+
+
 def test_stage_outputs_follow_the_contract(coarse_run):
     from pipeline.core.contracts import check_modes
     from pipeline.core.io import read_json, read_npz

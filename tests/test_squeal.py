@@ -504,24 +504,6 @@ def test_production_mode_filter_keeps_every_excitable_mode_above_cutoff():
     assert 100.0 <= f_min < 221.0  # between the axle-bending modes and (0,0)
 
 
-def test_production_cutoff_only_drops_low_axle_bending_modes_of_the_real_wheelset():
-    """On A's real modal file: below f_min only m = 1 / axle modes, and (0,0) lies above it.
-
-    Fails if the modal model changes so that the cut-off would remove a wheel-web mode.
-    """
-    path = io.RESULTS / "modal" / "modes.npz"
-    if not path.exists():
-        pytest.skip("results/modal/modes.npz not built")
-    md, _ = io.read_npz(path)
-    f_min = sq_inputs.load_params()["simulation.f_min_hz"]
-    f, fam, m = md["f_hz"], md["family"].astype(str), md["m_nd"]
-    coupled = np.abs(md["phi_contact"]).max(axis=1) > 1e-9 * np.abs(md["phi_contact"]).max()
-    low = coupled & (fam != "rigid") & (f > 1.0) & (f < f_min)
-    assert np.all((m[low] == 1) | (fam[low] == "axle"))
-    f00 = f[(fam == "axial") & (m == 0) & (md["n_nc"] == 0)]
-    assert f00.size and f00.min() > f_min
-
-
 def test_rail_friction_eigenvalues_closed_form():
     """Rail mass m on spring k and damper r under the friction's negative damper c:
     m s² + (r + c) s + k = 0; unstable exactly when |c| > r (Nyquist: |c| Re Y = |c|/r > 1)."""
