@@ -72,3 +72,33 @@ def test_cost_section_shows_each_measurement_beside_its_goal(tmp_path):
         assert cells[2] == f"{10 + i}" and cells[3] == f"{goal_s:.0f}" and cells[5] == "7"
         assert cells[6] == ("1.23" if i == 0 else "-")  # the machine's speed, when recorded
 
+
+
+def test_the_edited_copy_keeps_the_caches_beside_the_sources_and_the_clean_one_does_not(
+        tmp_path, monkeypatch):
+    """The edits are timed in a tree as `make all` leaves it: results and compiled caches
+    (numba's kernels would otherwise be compiled again by the first processes of the
+    rebuild); the clean build starts without either, as a fresh clone does."""
+    import os
+    import subprocess
+
+    root = tmp_path / "repo"
+    (root / "pkg" / "__pycache__").mkdir(parents=True)
+    (root / "results").mkdir()
+    (root / ".venv").mkdir()
+    (root / "pkg" / "mod.py").write_text("x = 1\n")
+    (root / ".gitignore").write_text("__pycache__/\nresults/\n.venv\n")
+    cache = root / "pkg" / "__pycache__" / "mod.kernel-1.py311.nbi"
+    cache.write_bytes(b"index")
+    os.utime(cache, (1e9, 1e9))
+    (root / "results" / "a.json").write_text("{}")
+    subprocess.run(["git", "init", "-q", str(root)], check=True)
+    subprocess.run(["git", "-C", str(root), "add", "."], check=True)
+    monkeypatch.setattr(paths, "ROOT", root)
+    edited = iterate.scratch_copy(tmp_path / "edited", with_results=True)
+    copied = edited / "pkg" / "__pycache__" / cache.name
+    assert copied.read_bytes() == b"index" and copied.stat().st_mtime == 1e9
+    assert (edited / "results" / "a.json").exists()
+    clean = iterate.scratch_copy(tmp_path / "clean", with_results=False)
+    assert (clean / "pkg" / "mod.py").exists()
+    assert not (clean / "pkg" / "__pycache__").exists() and not (clean / "results").exists()

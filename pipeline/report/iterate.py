@@ -3,9 +3,13 @@
 Card
 ----
 Engineers use the pipeline by editing an input and looking at the new damping,
-squeal and SPL. This benchmark copies the repository (its tracked files, and
-``results/`` with its timestamps, so the copy starts up to date; the virtual
-environment is linked, not copied) into a scratch folder, makes three edits one
+squeal and SPL. This benchmark copies the repository into a scratch folder as
+the user's own tree is after ``make all``: its tracked files, ``results/`` with
+its timestamps (so the copy starts up to date) and the caches that the run left
+beside the sources (``__pycache__``: Python's bytecode and numba's compiled
+kernels, which a rebuild would otherwise compile again in every process that
+starts before the first has written them); the virtual environment is linked,
+not copied. It makes three edits one
 after the other and times the ``make all`` each one triggers, with the peak
 memory of the whole process tree (the sum of the resident sets of make and its
 children, sampled every 0.1 s):
@@ -17,8 +21,8 @@ children, sampled every 0.1 s):
 * ``wheel``: a wheel dimension -> the meshes, the modes and
   everything downstream.
 
-Then ``make all`` in a second copy without ``results/`` (``make_all``): the whole
-study from a clean clone, the environment excepted (its bootstrap is a package
+Then ``make all`` in a second copy without ``results/`` and without the caches
+(``make_all``): the whole study from a clean clone, the environment excepted (its bootstrap is a package
 download, timed by the README's first run, not here). Each step checks that
 make is up to date afterwards (``make -q all``). The load average before and
 after is recorded: the machines are shared.
@@ -119,7 +123,9 @@ def timed_make(root: Path, *args: str, log: Path) -> dict:
 
 
 def scratch_copy(dest: Path, with_results: bool) -> Path:
-    """Copy the tracked files (and ``results/`` with its times) to ``dest``; link the venv."""
+    """Copy the tracked files to ``dest`` and link the venv; ``with_results``: also
+    ``results/`` with its times and the ``__pycache__`` folders beside the tracked
+    sources (bytecode, numba's kernels; a copy keeps the source times they check)."""
     root = paths.ROOT
     files = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True,
                            check=True).stdout.decode().split("\0")
@@ -129,6 +135,10 @@ def scratch_copy(dest: Path, with_results: bool) -> Path:
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
     if with_results:
+        for rel in sorted({Path(f).parent for f in files if f.endswith(".py")}):
+            cache = root / rel / "__pycache__"
+            if cache.is_dir():
+                shutil.copytree(cache, dest / rel / "__pycache__", dirs_exist_ok=True)
         shutil.copytree(root / "results", dest / "results", symlinks=True, dirs_exist_ok=True,
                         ignore=shutil.ignore_patterns("bench", "verify", ".make", "modal3d",
                                                      "modes_3d*", "wheel_solid.*",
