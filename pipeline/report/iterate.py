@@ -22,10 +22,10 @@ children, sampled every 0.1 s):
   everything downstream.
 
 Then ``make all`` in a second copy without ``results/`` and without the caches
-(``make_all``): the whole study from a clean clone, the environment excepted (its bootstrap is a package
-download, timed by the README's first run, not here). Each step checks that
-make is up to date afterwards (``make -q all``). The load average before and
-after is recorded: the machines are shared.
+(``make_all``): the whole study from a clean clone, the environment excepted
+(its bootstrap is a package download, timed by the README's first run, not
+here). Each step checks that make is up to date afterwards (``make -q all``).
+The load average before and after is recorded: the machines are shared.
 
 Output: ``--out`` (``results/bench/iterate.json``): ``iterate_<edit>_wall_s``,
 ``iterate_<edit>_peak_rss_gb``, ``iterate_<edit>_files_written`` (result files
@@ -123,9 +123,12 @@ def timed_make(root: Path, *args: str, log: Path) -> dict:
 
 
 def scratch_copy(dest: Path, with_results: bool) -> Path:
-    """Copy the tracked files to ``dest`` and link the venv; ``with_results``: also
-    ``results/`` with its times and the ``__pycache__`` folders beside the tracked
-    sources (bytecode, numba's kernels; a copy keeps the source times they check)."""
+    """Copy the tracked files to ``dest`` and link the venv.
+
+    ``with_results``: also ``results/`` with its times and the ``__pycache__``
+    folders beside the tracked sources (bytecode, numba's kernels; the copy keeps
+    the source times they check).
+    """
     root = paths.ROOT
     files = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True,
                            check=True).stdout.decode().split("\0")
