@@ -73,3 +73,45 @@ def test_a_single_member_gives_its_value_and_no_trend():
     res = summarise([{"h_scale": 1.0, "K2_2_0": 0.0064, "K2_3_0": 0.0075}])
     assert res["rel_change_K2_2_0"] == [] and "finest_two_rel_diff_K2_2_0" not in res
     assert res["production_h_scale"] is None
+
+
+def test_edge_refined_sizes_grow_at_the_graded_slope_and_change_nothing_else():
+    """Only the bonded-face edges change: size e at the edge, bulk at (bulk − e)/slope."""
+    from pipeline.piezo.convergence import GRADED, GRADING_SLOPE, edge_refined
+
+    ms = gp.load_mesh(MESH_TOML)
+    r = edge_refined(ms, 5e-4)
+    assert r["mesh.edge_size_m"] == 5e-4
+    reach = r["mesh.edge_size_m"] + GRADING_SLOPE * r["mesh.edge_zone_m"]
+    assert reach == pytest.approx(ms["mesh.bulk_size_m"], rel=1e-12)
+    assert {k: v for k, v in r.items() if not k.startswith("mesh.edge_")} == \
+        {k: v for k, v in ms.items() if not k.startswith("mesh.edge_")}
+    # the graded check family's member 1 is the production member with 1 mm edges
+    assert edge_refined(ms, 1e-3) == pytest.approx({**ms, **GRADED}, rel=1e-12)
+
+
+def test_study_reports_the_edge_refinement_against_the_production_member(tmp_path,
+                                                                         monkeypatch):
+    """The study's edge block solves the production member with each edge size and
+    reports the production K²'s deviation from the finest (the solve is stubbed: the
+    bookkeeping is checked, not the FE, which tests/test_piezo_ring.py checks)."""
+    import json
+
+    from pipeline.piezo import convergence as cv
+
+    def fake(_wp, _pz, ms, h):  # K² falls as the edges are refined
+        e = ms["mesh.edge_size_m"] * h
+        return {"h_scale": h, "K2_2_0": 0.0060 + 0.2 * e, "K2_3_0": 0.0070 + 0.1 * e}
+
+    monkeypatch.setattr(cv, "k2_cyclic_at", fake)
+    res = cv.study("geometry/wheel.toml", "params/piezo.toml", tmp_path / "c.json",
+                   scales=(1.0,), production_h=1.0, graded_scales=(),
+                   edge_sizes=(1e-3, 5e-4))
+    prod = 0.0060 + 0.2 * 0.0025
+    assert res["production"]["K2_2_0"] == pytest.approx(prod, rel=1e-12)
+    assert [r["K2_2_0"] for r in res["edge_refinement"]["rows"]] == pytest.approx(
+        [0.0062, 0.0061], rel=1e-12)
+    assert res["production_rel_dev_from_finest_edges_K2_2_0"] == pytest.approx(
+        (prod - 0.0061) / 0.0061, rel=1e-12)
+    assert json.loads((tmp_path / "c.json").read_text())["edge_refinement"]["edge_sizes_m"] \
+        == [1e-3, 5e-4]

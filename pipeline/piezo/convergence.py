@@ -27,8 +27,13 @@ extrapolated value (which would be no error estimate) is written.
 
 Independent check (:data:`GRADED`): the bonded-face edges are lines of a
 steel/PZT bimaterial corner with a singular strain and charge field; a mesh
-graded toward them (size ∝ distance) removes most of that error. Its members
-bound how far the production K² still is from the converged one.
+graded toward them (size ∝ distance) removes much of that error. With
+``--edge-sizes`` the production member is solved again with only those edges
+refined (:func:`edge_refined`). K² keeps falling as the edges are refined, so
+these members bound from below how far the production K² is from the converged
+one; they give no converged value. (The singularity belongs to the idealised
+perfect bond of zero thickness: an adhesive layer of finite stiffness would
+remove it.)
 
 Output: ``--out``, a JSON table (``results/piezo/convergence.json``).
 """
@@ -119,18 +124,34 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 2) -> di
 #: zone, size = 1 mm·h at the edge growing at slope (bulk − edge)/zone = 0.4 (element size
 #: about 0.4 × the distance from the edge: a mesh graded toward an edge singularity,
 #: Szabó & Babuška, Finite Element Analysis, Wiley 1991), so that the singular steel/PZT
-#: corner field no longer limits the convergence of K²
+#: corner field limits the convergence of K² less (module card: it still does)
 GRADED = {"mesh.edge_size_m": 0.001, "mesh.edge_zone_m": 0.0975}
 GRADED_SCALES = (2.0, 1.41)  # the finer members of the graded family outgrow the memory
+#: growth of the element size away from the bonded-face edges in the graded meshes (m/m)
+GRADING_SLOPE = 0.4
+
+
+def edge_refined(ms: dict, edge_m: float) -> dict:
+    """Return the sizes ``ms`` with the bonded-face edges refined to ``edge_m``.
+
+    The size grows at :data:`GRADING_SLOPE` from the edges up to the bulk size;
+    every other size is that of ``ms``.
+    """
+    return {**ms, "mesh.edge_size_m": edge_m,
+            "mesh.edge_zone_m": (ms["mesh.bulk_size_m"] - edge_m) / GRADING_SLOPE}
 
 
 def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
-         production_h: float | None = None, graded_scales=GRADED_SCALES) -> dict:
+         production_h: float | None = None, graded_scales=GRADED_SCALES,
+         edge_sizes=()) -> dict:
     """Run the refinement study and write ``output`` (JSON).
 
     ``production_h``: the stage's member (PIEZO_H): its K² (the very mesh the
     stage solves) and its deviation from the extrapolated value and from the
     graded check family (:data:`GRADED`, members ``graded_scales``).
+    ``edge_sizes`` (m): the production member with only its bonded-face edges
+    refined (:func:`edge_refined`), finest last: how much of the production K²'s
+    error sits at the singular edges.
     """
     mesh_toml = piezo.MESH_TOML if mesh_toml is None else mesh_toml
     wp = wheel.load_wheel(wheel_toml)
@@ -171,9 +192,23 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
                 kg = grows[-1][key]
                 res[f"production_rel_dev_from_graded_finest_{key}"] = (
                     (res["production"][key] - kg) / kg)
+    if edge_sizes and cyclic and "production" in res:
+        erows = []
+        for e in edge_sizes:
+            erows.append(k2_cyclic_at(wp, pz, edge_refined(ms, e), production_h))
+            erows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+            print(f"[piezo convergence] edges {e * 1e3:g} mm: " + ", ".join(
+                f"{k} = {v:.5g}" for k, v in erows[-1].items() if k.startswith(("K2", "n_dof"))),
+                flush=True)
+        res["edge_refinement"] = {"h_scale": production_h, "grading_slope": GRADING_SLOPE,
+                                  "edge_sizes_m": list(edge_sizes), "rows": erows}
+        for key in ("K2_2_0", "K2_3_0"):
+            ke = erows[-1][key]
+            res[f"production_rel_dev_from_finest_edges_{key}"] = (res["production"][key] - ke) / ke
     write_json(output, res,
                provenance([wheel_toml, piezo_toml, mesh_toml],
-                                     {"scales": list(scales), "cyclic": cyclic}))
+                          {"scales": list(scales), "cyclic": cyclic,
+                           "edge_sizes_m": list(edge_sizes)}))
     return res
 
 
@@ -244,6 +279,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
                     help="the stage's member (PIEZO_H): its K2 and deviations")
     ap.add_argument("--graded-scales", type=float, nargs="*", default=list(GRADED_SCALES),
                     help="members of the edge-graded check family (none: skip)")
+    ap.add_argument("--edge-sizes", type=float, nargs="*", default=[],
+                    help="bonded-face edge sizes (m), finest last, at the production member "
+                         "with everything else unchanged (needs --production-h; memory grows "
+                         "fast: 1 mm about 11 GB, 0.5 mm about 22 GB)")
     ap.add_argument("--out", required=True, help="the file results/piezo/convergence.json")
 
 
@@ -251,4 +290,4 @@ def main(args: argparse.Namespace) -> None:
     """Run the refinement study."""
     study(args.wheel, args.piezo, Path(args.out), tuple(args.scales), args.mesh,
           cyclic=not args.full, production_h=args.production_h,
-          graded_scales=tuple(args.graded_scales))
+          graded_scales=tuple(args.graded_scales), edge_sizes=tuple(args.edge_sizes))
