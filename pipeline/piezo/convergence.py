@@ -149,8 +149,8 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
     ``production_h``: the stage's member (PIEZO_H): its K² (the very mesh the
     stage solves) and its deviation from the extrapolated value and from the
     graded check family (:data:`GRADED`, members ``graded_scales``).
-    ``edge_sizes`` (m): the production member with only its bonded-face edges
-    refined (:func:`edge_refined`), finest last: how much of the production K²'s
+    ``edge_sizes`` (m, at h = 1 like every size of the family): the production
+    member with only its bonded-face edges refined (:func:`edge_refined`), finest last: how much of the production K²'s
     error sits at the singular edges.
     """
     mesh_toml = piezo.MESH_TOML if mesh_toml is None else mesh_toml
@@ -197,7 +197,7 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
         for e in edge_sizes:
             erows.append(k2_cyclic_at(wp, pz, edge_refined(ms, e), production_h))
             erows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-            print(f"[piezo convergence] edges {e * 1e3:g} mm: " + ", ".join(
+            print(f"[piezo convergence] edges {e * production_h * 1e3:g} mm: " + ", ".join(
                 f"{k} = {v:.5g}" for k, v in erows[-1].items() if k.startswith(("K2", "n_dof"))),
                 flush=True)
         res["edge_refinement"] = {"h_scale": production_h, "grading_slope": GRADING_SLOPE,
@@ -280,9 +280,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--graded-scales", type=float, nargs="*", default=list(GRADED_SCALES),
                     help="members of the edge-graded check family (none: skip)")
     ap.add_argument("--edge-sizes", type=float, nargs="*", default=[],
-                    help="bonded-face edge sizes (m), finest last, at the production member "
-                         "with everything else unchanged (needs --production-h; memory grows "
-                         "fast: 1 mm about 11 GB, 0.5 mm about 22 GB)")
+                    help="bonded-face edge sizes (m, at h = 1: the member's h multiplies "
+                         "them), finest last, at the production member with everything else "
+                         "unchanged (needs --production-h; memory grows fast: at h = 1, "
+                         "1 mm takes about 11 GB and 0.5 mm about 22 GB)")
     ap.add_argument("--out", required=True, help="the file results/piezo/convergence.json")
 
 
