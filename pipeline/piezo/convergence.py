@@ -150,8 +150,8 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
     stage solves) and its deviation from the extrapolated value and from the
     graded check family (:data:`GRADED`, members ``graded_scales``).
     ``edge_sizes`` (m, at h = 1 like every size of the family): the production
-    member with only its bonded-face edges refined (:func:`edge_refined`), finest last: how much of the production K²'s
-    error sits at the singular edges.
+    member with only its bonded-face edges refined (:func:`edge_refined`), finest
+    last: how much of the production K²'s error sits at the singular edges.
     """
     mesh_toml = piezo.MESH_TOML if mesh_toml is None else mesh_toml
     wp = wheel.load_wheel(wheel_toml)
