@@ -1,7 +1,7 @@
 # Shunt scenarios (paper §4.2): per scenario, the resolved circuits and the
 # wheel + circuit state space (both independent of the operating point); the
 # transients, acoustics, comparison and sweeps of each operating case are in
-# mk/cases/chain.mk.
+# mk/cases/ (chain.mk includes the rest).
 #
 # Chain of scenario s (params/scenarios/s.toml), per operating case root <c>:
 #   s.toml (+ piezo/summary.json, coupling.npz)   -> scenarios/s.json
@@ -11,7 +11,9 @@
 #   coupled/s/wheel_ss.npz + modes + track        -> <c>/squeal_coupled/s/response.npz, contact.npz
 #   <c>/squeal_coupled/s/response.npz + modes     -> <c>/acoustic_coupled/s/spectrum_1m.npz
 #   the contact.npz and spectra of all of them    -> Figs 16-19, 21; <c>/scenarios/summary.json
-# Editing one scenario file reruns only its chain (then the comparisons and report).
+# Editing one scenario file reruns only its chain (then the comparisons and report). The
+# transients, acoustics and sweep parts of a scenario are made for both cases at once, one
+# process per kind (mk/cases/scenario.mk).
 
 SCENARIOS := baseline case1_rl_2_0 case2_rl_3_0 case3_r_2_0 case4_rl_multi
 SHUNTED   := $(filter-out baseline,$(SCENARIOS))

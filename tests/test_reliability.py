@@ -241,28 +241,54 @@ def _would_remake(r: Path, *changed: str) -> set[str]:
     return {str(Path(f).relative_to(r)) for f in REMAKE.findall(out.stdout) if f.startswith(str(r))}
 
 
+def _scenario_groups(s: str) -> dict[str, set[str]]:
+    """The grouped rules of shunted scenario ``s``'s runs (mk/cases/scenario.mk): kind -> files."""
+    cases = ("", "paper_case/")
+    return {
+        "transients": {f"{c}{k}/{s}/{f}" for c in cases for k in ("squeal", "squeal_coupled")
+                       for f in ("response.npz", "contact.npz")},
+        "acoustics": {f"{c}{k}/{s}/spectrum_1m.npz" for c in cases
+                      for k in ("acoustic", "acoustic_coupled")},
+        "sweep parts": {f"{c}sweep/{k}/{s}.csv" for c in cases for k in ("curving", "detuning")},
+    }
+
+
+def _with_groups(named: set[str], s: str) -> set[str]:
+    """``named`` with every member of each of scenario ``s``'s groups of which make named one."""
+    out = set(named)
+    for members in _scenario_groups(s).values():
+        if members & named:
+            out |= members
+    return out
+
+
 def test_changing_one_scenario_reruns_only_its_chain(tmp_path):
-    """A transient writes response.npz and contact.npz in one recipe (a pattern rule with two
-    targets), through which make 4.3's dry run does not propagate: the next link, the
-    acoustics, is shown with the new transients declared new (-W) on their own."""
+    """Each kind of run of a scenario (its transients, their acoustics, its sweep parts)
+    makes the files of both operating cases in one recipe (a grouped rule,
+    mk/cases/scenario.mk). Make 4.3's dry run names one member of a grouped rule and does
+    not propagate through it, so a kind counts as rerun when any member of its group is
+    named, and the next link is shown with the group's files declared new (-W)."""
     r = _fake_tree(tmp_path)
-    first = _would_remake(r, "params/scenarios/case3_r_2_0.toml")
-    transients = ["squeal/case3_r_2_0/response.npz", "squeal_coupled/case3_r_2_0/response.npz"]
-    redo = first | _would_remake(r, *(str(r / f) for f in transients))
-    must = {"scenarios/case3_r_2_0.json", "squeal/case3_r_2_0/contact.npz",
-            "acoustic/case3_r_2_0/spectrum_1m.npz", "coupled/case3_r_2_0/wheel_ss.npz",
-            "squeal_coupled/case3_r_2_0/contact.npz",
-            "acoustic_coupled/case3_r_2_0/spectrum_1m.npz", "scenarios/summary.json",
-            "sweep/detuning.csv", "report.md"}
+    s = "case3_r_2_0"
+    groups = _scenario_groups(s)
+    first = _would_remake(r, f"params/scenarios/{s}.toml")
+    assert groups["transients"] & first and groups["sweep parts"] & first, sorted(first)
+    made = [str(r / f) for g in ("transients", "sweep parts") for f in groups[g]]
+    redo = first | _would_remake(r, *made)
+    for name, members in groups.items():
+        assert members & redo, (name, sorted(redo))
+    must = {f"scenarios/{s}.json", f"coupled/{s}/wheel_ss.npz", "scenarios/summary.json",
+            "paper_case/scenarios/summary.json", "sweep/detuning.csv",
+            "paper_case/sweep/curving.csv", "report.md"}
     assert must <= redo, must - redo
     # one recipe draws a figure of both cases (a grouped rule): make names one of the two
     assert any(f.startswith("figures/fig18_r_and_multimode_spl_velocity") for f in redo), redo
     # Figs 16-17 do not show case 3: they are not redrawn
     assert not any(f.startswith(("figures/fig16_", "figures/fig17_")) for f in redo), redo
-    assert {"squeal/case3_r_2_0/contact.npz", "squeal_coupled/case3_r_2_0/contact.npz"} <= first
     others = [s for s in ("baseline", "case1_rl_2_0", "case2_rl_3_0", "case4_rl_multi")]
     for f in redo:
-        assert not any(f"/{s}/" in f or f.endswith(f"{s}.json") for s in others), f
+        assert not any(f"/{s}/" in f or f.endswith(f"{s}.json") or f.endswith(f"/{s}.csv")
+                       for s in others), f
         assert not f.startswith(("modal/", "piezo/", "track/", "mesh/")), f
 
 
@@ -304,7 +330,8 @@ def test_changing_the_wheel_geometry_reruns_all_but_the_track(tmp_path):
     # and the acoustics: the transients (response.npz with contact.npz, one recipe) are new
     fourth = _would_remake(r, *(str(r / f"{c}squeal/baseline/response.npz")
                                 for c in ("", "paper_case/")))
-    later = second | third | fourth
+    # (a scenario's runs make both cases' files in one grouped recipe, of which make names one)
+    later = _with_groups(second | third | fourth, "case1_rl_2_0")
     for stage in ("squeal/", "acoustic/", "scenarios/", "coupled/", "sweep/", "regimes/",
                   "paper_case/squeal/", "paper_case/acoustic/", "paper_case/sweep/"):
         assert any(f.startswith(stage) for f in later), (stage, sorted(later))
@@ -355,7 +382,10 @@ def test_every_result_rule_is_precious():
             t.startswith(a) and t.endswith(b) for a, b in (p.split("%", 1) for p in precious
                                                             if "%" in p))
 
-    assert len(patterns) >= 9 and len(ruled) > 100
+    # (the parse found the rules: the pattern rules, and the explicit grouped rules of the
+    # scenarios' runs, mk/cases/scenario.mk)
+    assert len(patterns) >= 4 and len(ruled) > 100
+    assert f"{r}/paper_case/squeal_coupled/case3_r_2_0/contact.npz" in ruled
     assert patterns <= precious, sorted(patterns - precious)
     assert all(covered(t) for t in ruled), sorted(t for t in ruled if not covered(t))
 

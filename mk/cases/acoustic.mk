@@ -37,19 +37,7 @@ FIG_IN.fig20_spl_reduction_maps$(3) := $(1)/acoustic/compare_$(FIG20_CASE).npz
 FIG_ARGS.fig20_spl_reduction_maps$(3) := --maps $(1)/acoustic/compare_$(FIG20_CASE).npz \
   --label "baseline - $(FIG20_CASE)"
 
-# each scenario's acoustics: third-octave SPL at the 1 m point (no maps: no figure or
-# table reads a scenario's maps; Fig 20 computes its own from the responses)
-KEEP += $(1)/acoustic/%/spectrum_1m.npz $(1)/acoustic_coupled/%/spectrum_1m.npz
-$(1)/acoustic/%/spectrum_1m.npz: $(1)/squeal/%/response.npz $(ACOUSTIC_MODES) $(ACOUSTIC_PARAMS) \
-    $(SRC.acoustic.run) | $(ENV)
-	nice $(PIPE) acoustic run --modes $(ACOUSTIC_MODES) --response $$< --params $(ACOUSTIC_PARAMS) \
-	  --no-maps --out $$(@D)
-
-$(1)/acoustic_coupled/%/spectrum_1m.npz: $(1)/squeal_coupled/%/response.npz $(ACOUSTIC_MODES) \
-    $(ACOUSTIC_PARAMS) $(SRC.acoustic.run) | $(ENV)
-	nice $(PIPE) acoustic run --modes $(ACOUSTIC_MODES) --response $$< --params $(ACOUSTIC_PARAMS) \
-	  --no-maps --out $$(@D)
-
+# each scenario's acoustics: mk/cases/scenario.mk (both cases in one process)
 ALL_TARGETS += $(1)/acoustic/summary.json $(FIG)/fig14b_spl_third_octave$(3).png \
   $(FIG)/fig15_spl_maps$(3).png $(1)/acoustic/compare_$(FIG20_CASE).npz \
   $(FIG)/fig20_spl_reduction_maps$(3).png

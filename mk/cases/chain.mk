@@ -25,6 +25,11 @@ $(foreach t,CASE_SQUEAL CASE_ACOUSTIC CASE_REPORT,$(eval $(call $(t),$(R),,_as_p
 $(foreach t,CASE_SQUEAL CASE_ACOUSTIC CASE_REPORT,\
   $(eval $(call $(t),$(PAPER_CASE_ROOT),--operating-point $(PAPER_CASE),,$(PAPER_CASE))))
 
+# The scenarios' transients, acoustics and sweep parts: one rule per scenario and kind of
+# run, making both cases' files in one process (mk/cases/scenario.mk).
+include mk/cases/scenario.mk
+$(foreach s,$(SCENARIOS),$(eval $(call SCENARIO_RUNS,$(s))))
+
 # The figures of both cases: one rule per figure draws the paper case's and the
 # as-printed one in one process (`<options> --then <options>`, pipeline/__main__.py), so
 # that an edit feeding both cases pays the start-up and imports once, not twice;

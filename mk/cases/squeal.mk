@@ -1,6 +1,6 @@
 # Per operating case, the squeal stage: the baseline transient and the inputs of its
-# Figs 13, 14a, the scenario transients (added damping; circuits as states) and the
-# sweeps with the inputs of their Figs 22, 23 (`python -m pipeline squeal ...`).
+# Figs 13, 14a, and the merged sweeps with the inputs of their Figs 22, 23 (`python -m
+# pipeline squeal ...`).
 #
 # $(1) results root of the operating case, $(2) extra arguments of the squeal and sweep
 # commands, $(3) figure-name suffix, $(4) extra prerequisites (the case file); evaluated
@@ -22,38 +22,14 @@ FIG_ARGS.fig13_velocity_time$(3) := --contact $(1)/squeal/baseline/contact.npz \
 FIG_IN.fig14a_velocity_spectrum$(3) := $$(FIG_IN.fig13_velocity_time$(3))
 FIG_ARGS.fig14a_velocity_spectrum$(3) := $$(FIG_ARGS.fig13_velocity_time$(3))
 
-# a scenario's transient, paper's method: bare modes + added modal damping
-KEEP += $(1)/squeal/%/response.npz $(1)/squeal/%/contact.npz \
-  $(1)/squeal_coupled/%/response.npz $(1)/squeal_coupled/%/contact.npz \
-  $(1)/sweep/curving/%.csv $(1)/sweep/detuning/%.csv
-$(1)/squeal/%/response.npz $(1)/squeal/%/contact.npz: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
-    $$(SRC.squeal.run) $(4) | $(ENV)
-	nice $(PIPE) squeal run --modes $(MODES_NPZ) --track $(TRACK_SS) --params $(CURVING) $(2) \
-	  --added-damping $$< --out $$(@D)
-
-# beyond the paper: the transient with the circuits as states, and its acoustics
-$(1)/squeal_coupled/%/response.npz $(1)/squeal_coupled/%/contact.npz: $(R)/coupled/%/wheel_ss.npz $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
-    $$(SRC.squeal.run) $(4) | $(ENV)
-	nice $(PIPE) squeal run --modes $(MODES_NPZ) --track $(TRACK_SS) --params $(CURVING) $(2) \
-	  --wheel-ss $$< --out $$(@D)
-
+# the scenarios' transients and sweep parts: mk/cases/scenario.mk (both cases in one process)
 # sweeps: one part per scenario (make runs the parts side by side; an edited scenario
-# recomputes only its part), merged into the study's table in the scenarios' order
-$(1)/sweep/curving/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(TRACK_SS) $(CURVING) \
-    $$(SRC.squeal.sweep) $(4) | $(ENV)
-	nice $(PIPE) squeal sweep --study curving --modes $(MODES_NPZ) --track $(TRACK_SS) \
-	  --params $(CURVING) $(2) --scenarios $$< $(SWEEP_FLAGS) --gamma $(SWEEP_GAMMA) \
-	  --speed $(SWEEP_SPEED) --out $$@
+# recomputes only its parts), merged into the study's table in the scenarios' order
 $(1)/sweep/curving.csv: $(SCENARIOS:%=$(1)/sweep/curving/%.csv) $$(SRC.squeal.sweep-merge) | $(ENV)
 	$(PIPE) squeal sweep-merge --parts $(SCENARIOS:%=$(1)/sweep/curving/%.csv) --out $$@
 FIG_IN.fig22_squeal_map_creepage_speed$(3) := $(1)/sweep/curving.csv
 FIG_ARGS.fig22_squeal_map_creepage_speed$(3) := --sweep $(1)/sweep/curving.csv
 
-$(1)/sweep/detuning/%.csv: $(R)/scenarios/%.json $(MODES_NPZ) $(FREE_WHEEL_NPZ) $(TRACK_SS) \
-    $(COUPLING_NPZ) $(CURVING) $$(SRC.squeal.sweep) $(4) | $(ENV)
-	nice $(PIPE) squeal sweep --study detuning --modes $(MODES_NPZ) --track $(TRACK_SS) \
-	  --params $(CURVING) $(2) --coupling $(COUPLING_NPZ) --free-wheel $(FREE_WHEEL_NPZ) \
-	  --scenarios $$< $(SWEEP_FLAGS) --out $$@
 $(1)/sweep/detuning.csv: $(SHUNTED:%=$(1)/sweep/detuning/%.csv) $$(SRC.squeal.sweep-merge) | $(ENV)
 	$(PIPE) squeal sweep-merge --parts $(SHUNTED:%=$(1)/sweep/detuning/%.csv) --out $$@
 FIG_IN.fig23_shunt_detuning_robustness$(3) := $(1)/sweep/detuning.csv
