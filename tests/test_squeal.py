@@ -144,6 +144,18 @@ def test_diagonal_form_round_trip(files):
     np.testing.assert_allclose((dg.Cz @ z).real, rs.C @ x, rtol=1e-10, atol=1e-12)
 
 
+def test_real_product_is_the_real_part_of_the_complex_product():
+    """Re(Z W) from the interleaved real view (complex or real W, a column selection of Z
+    as real_states takes it) equals numpy's complex product, to rounding."""
+    rng = np.random.default_rng(3)
+    Z = rng.normal(size=(50, 9)) + 1j * rng.normal(size=(50, 9))
+    for W in (rng.normal(size=(5, 4)) + 1j * rng.normal(size=(5, 4)), rng.normal(size=(5, 4))):
+        Zs = Z[:, [0, 2, 3, 7, 8]]  # not contiguous in memory
+        ref = (Zs @ W).real
+        got = sq_integ._real_product(Zs, W)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
+
+
 # --- one mode: linear stability in closed form ----------------------------------------
 
 

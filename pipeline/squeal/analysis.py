@@ -204,7 +204,8 @@ def _transient_rates(model: Model, stab: list[dict], q, X, t, t_lin: float,
                 if att + (o["sigma_per_s"] - e["sigma_per_s"]) * t_lin > math.log(0.01):
                     s_bp = float("nan")
                     break
-        s_mf = modal_filter_rate(X @ e["_left"], t, t_lin)
+        w = e["_left"]  # X real: two real products, not a complex copy of X
+        s_mf = modal_filter_rate(X @ w.real + 1j * (X @ w.imag), t, t_lin)
         rates.append(
             {
                 **{k: v for k, v in e.items() if not k.startswith("_")},

@@ -371,11 +371,19 @@ def real_states(dg: Diag, resp: Response, n_x: int) -> np.ndarray:
 
 
 def _real_product(Z: np.ndarray, W: np.ndarray) -> np.ndarray:
-    """Re(Z W) as two real products (half the work of the complex one)."""
+    """Re(Z W) = Re Z Re W − Im Z Im W as one real product.
+
+    The complex Z is read in place as a real array of interleaved (Re, Im) columns
+    against W's rows interleaved as (Re W, −Im W): half the work of the complex product,
+    and no copies of Re Z and Im Z (strided views, which BLAS cannot read directly).
+    """
     W = np.asarray(W)
+    Z = np.ascontiguousarray(Z, dtype=complex)
     if not np.iscomplexobj(W):
         return Z.real @ W
-    return Z.real @ W.real - Z.imag @ W.imag
+    Wf = np.empty((2 * W.shape[0], W.shape[1]))
+    Wf[0::2], Wf[1::2] = W.real, -W.imag
+    return Z.view(np.float64) @ Wf
 
 
 def modal_histories(model: Model, dg: Diag, resp: Response) -> tuple[np.ndarray, ...]:
