@@ -73,7 +73,7 @@ include mk/cases/chain.mk
 
 .PHONY: all test test-slow lint bench convergence help clean clean-all env
 
-all: $(ALL_TARGETS) ## the whole study: every figure, table, summary and the report (~6 min on 2 cores, 3.7 GB; the first run also builds .venv)
+all: $(ALL_TARGETS) ## the whole study: every figure, table, summary and the report (a few minutes on 2 cores; the first run also builds .venv)
 
 env: $(ENV) ## only create the virtual environment
 

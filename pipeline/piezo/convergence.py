@@ -126,7 +126,9 @@ def k2_cyclic_at(wp: dict, pz: dict, ms: dict, h_scale: float, k: int = 2) -> di
 #: Szabó & Babuška, Finite Element Analysis, Wiley 1991), so that the singular steel/PZT
 #: corner field limits the convergence of K² less (module card: it still does)
 GRADED = {"mesh.edge_size_m": 0.001, "mesh.edge_zone_m": 0.0975}
-GRADED_SCALES = (2.0, 1.41)  # the finer members of the graded family outgrow the memory
+#: members of the graded family that `make convergence` solves: from member 1.0 on, each
+#: costs minutes and about half of a 24 GB machine's memory (--graded-scales adds them)
+GRADED_SCALES = (2.0, 1.41)
 #: growth of the element size away from the bonded-face edges in the graded meshes (m/m)
 GRADING_SLOPE = 0.4
 
