@@ -10,12 +10,13 @@ import pytest
 from test_squeal import modes_dict, sdof, track_dict
 
 from pipeline.core import io
+from pipeline.core.parallel import openblas_threads
 from pipeline.squeal import fig24_regimes as regimes_figure
 from pipeline.squeal import inputs as sq_inputs
 from pipeline.squeal import linear as sq_linear
 from pipeline.squeal import model as sq_model
 from pipeline.squeal import operating_point as opmod
-from pipeline.squeal import regimes
+from pipeline.squeal import rank_one, regimes
 from pipeline.squeal import run as sq_run
 
 CASE = '[case]\nname = "t"\nwhy = "test"\n[operating_point]\n'
@@ -244,3 +245,63 @@ def test_assemble_orders_rail_then_group_and_refuses_a_stale_part(tree):
         regimes.assemble([parts[0], stale], p, pc)
     with pytest.raises(Exception, match="must come first"):
         regimes.assemble(parts[::-1], p, pc)
+
+
+def _random_system(n=40, seed=5):
+    """A stable real system with two inputs and two outputs (a stand-in for the reached block)."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n)) - 8.0 * np.eye(n)
+    return A, rng.normal(size=(n, 2)), rng.normal(size=(2, n))
+
+
+def test_rank_one_roots_are_lapacks_along_a_slope_sweep():
+    """The secular-equation roots, followed from slope to slope, against LAPACK's eigenvalues of
+    A + B J C at every step (each root matched to its nearest), with J of the contact's form."""
+    A, B, C = _random_system()
+    k_h = 3.0
+    js = [np.array([[c, 0.4 * k_h * (1 + 0.1 * c)], [0.0, k_h]]) for c in np.linspace(-6, 6, 61)]
+    track = rank_one.RankOne.of(A, B, C, js[0])
+    declined = 0
+    for J in js:
+        z = track.roots(J)
+        if z is None:
+            declined += 1
+            continue
+        ref = np.linalg.eigvals(A + B @ J @ C)
+        gap = np.abs(ref[:, None] - z[None, :])
+        assert np.all(gap.min(axis=1) <= 1e-10 * np.abs(ref).max()), J
+        assert len(set(gap.argmin(axis=1))) == ref.size  # one computed root per eigenvalue
+    assert declined <= 3  # it is the fast path, not the exception
+
+
+def test_rank_one_declines_a_jacobian_of_another_form_and_an_iteration_it_cannot_trust(
+        monkeypatch):
+    A, B, C = _random_system()
+    J = np.array([[-2.0, 1.0], [0.0, 3.0]])
+    track = rank_one.RankOne.of(A, B, C, J)
+    assert track.roots(np.array([[-2.0, 1.0], [0.0, 3.5]])) is None  # another k_h
+    assert track.roots(np.array([[-2.0, 1.0], [0.1, 3.0]])) is None  # not the contact's form
+    monkeypatch.setattr(rank_one, "MAX_STEPS", 0)
+    assert track.roots(np.array([[-1.0, 1.0], [0.0, 3.0]])) is None
+
+
+def test_the_map_with_roots_followed_from_slope_to_slope_is_the_map_solved_slope_by_slope(
+        tree, monkeypatch):
+    """compute() follows each variant's roots along the slopes (pipeline.squeal.rank_one); every
+    point solved on its own with LAPACK gives the same labels and regimes, and the same numbers
+    to 1e-9. With the iteration refused everywhere, compute() falls back to LAPACK."""
+    vs, base = _variants(tree)
+    slopes = regimes.slopes_with({}, np.arange(-9.0, 6.01, 0.5))
+    rows = regimes.compute(vs, slopes, base, workers=1)
+    with openblas_threads(1):  # as compute() runs LAPACK, so that the fallback is bitwise
+        ref = [regimes.evaluate(v, float(s), base, regimes.reachable_part(v.rs))
+               for v in vs for s in slopes]
+    assert len(rows) == len(ref)
+    for a, b in zip(rows, ref, strict=True):
+        for k, x in b.items():
+            if isinstance(x, str):
+                assert a[k] == x, (k, b["slope"])
+            else:
+                assert a[k] == pytest.approx(x, rel=1e-9, abs=1e-9), (k, b["slope"])
+    monkeypatch.setattr(rank_one, "MAX_STEPS", 0)
+    assert regimes.compute(vs, slopes, base, workers=1) == ref

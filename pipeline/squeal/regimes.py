@@ -34,7 +34,11 @@ root with the largest σ:
 
 The fastest root's eigenvector comes from two steps of inverse iteration on
 its eigenvalue (the eigenvalues alone are three times cheaper than the full
-eigendecomposition; tests compare with numpy's eigenvectors).
+eigendecomposition; tests compare with numpy's eigenvectors). Along a variant's
+slopes only the contact's lateral row of J changes, a rank-one update of one fixed
+matrix: the eigenvalues at each slope follow from those at the previous one by the
+secular equation (pipeline.squeal.rank_one, several times cheaper than LAPACK's QR;
+LAPACK solves the slopes where that iteration is not trusted).
 
 States the contact force cannot reach keep their eigenvalues at every slope:
 with an orthonormal basis [Z1, Z2] in which Z2 spans the left eigenvectors w of
@@ -93,6 +97,7 @@ from pipeline.squeal.inputs import (
 )
 from pipeline.squeal.linear import rail_mobility
 from pipeline.squeal.model import Model, RealSystem, Track, contact_jacobian, real_system
+from pipeline.squeal.rank_one import RankOne
 
 #: the map's slope grid: fine where the regimes change, coarse on the rising branch
 SLOPE_GRID = np.concatenate([np.arange(-9.4, 2.0, 0.2), np.arange(2.0, 12.01, 1.0)])
@@ -202,21 +207,33 @@ def reachable_part(rs: RealSystem, tol: float = UNREACHED_TOL) -> Reached | None
                    s[:, None] * Z1)
 
 
-def fastest_root(model: Model, rs: RealSystem, J: np.ndarray, reached: Reached | None = None
-                 ) -> dict:
+def fastest_root(model: Model, rs: RealSystem, J: np.ndarray, reached: Reached | None = None,
+                 track: RankOne | None = None) -> dict:
     """Return the oscillatory root of x' = (A + B J C) x with the largest growth rate.
 
     ``reached``: :func:`reachable_part` of ``rs``, if any (the eigenvalues then come
     from its block and its fixed roots; a root of the block has the eigenvector of
-    the block, mapped back, and a fixed root that of the full matrix).
+    the block, mapped back, and a fixed root that of the full matrix). ``track``: the
+    :class:`pipeline.squeal.rank_one.RankOne` of the matrix solved (the block, or the
+    full one), which gives its eigenvalues from the previous slope's (LAPACK where it
+    declines).
     """
     Acl = rs.A + rs.B @ J @ rs.C[:2]
     if reached is None:
-        lam = np.linalg.eigvals(Acl)
+        lam = track.roots(J) if track is not None else None
+        if lam is None:
+            lam = np.linalg.eigvals(Acl)
+            if track is not None:
+                track.restart(lam)
         n_block = lam.size
     else:
         Ar = reached.A + reached.B @ J @ reached.C
-        lam = np.concatenate([np.linalg.eigvals(Ar), reached.fixed])
+        block = track.roots(J) if track is not None else None
+        if block is None:
+            block = np.linalg.eigvals(Ar)
+            if track is not None:
+                track.restart(block)
+        lam = np.concatenate([block, reached.fixed])
         n_block = Ar.shape[0]
     osc = np.flatnonzero(lam.imag > 2 * np.pi * 1.0)
     i = osc[np.argmax(lam[osc].real)]
@@ -260,17 +277,23 @@ def regime(row: dict) -> str:
     return "rail" if row["vr_over_vw"] > 1.0 else "wheel"
 
 
-def evaluate(v: Variant, slope: float, base, reached: Reached | None = None) -> dict:
+def _at_slope(v: Variant, slope: float, base) -> tuple[float, Model, np.ndarray]:
+    """Return (creep reduction factor, model, contact Jacobian) of the variant at ``slope``."""
+    k = opmod.creep_factor_for_slope(base, slope)
+    model = replace(v.model, contact=opmod.with_creep_factor(base, k))
+    return k, model, contact_jacobian(model)  # [[c, μ2 k_h], [0, k_h]]
+
+
+def evaluate(v: Variant, slope: float, base, reached: Reached | None = None,
+             track: RankOne | None = None) -> dict:
     """One map point: the variant at friction slope ``slope`` (row of ``map.json``).
 
-    ``reached``: :func:`reachable_part` of the variant's system, if any.
+    ``reached``: :func:`reachable_part` of the variant's system, if any; ``track``: its
+    :class:`pipeline.squeal.rank_one.RankOne`, if any.
     """
-    k = opmod.creep_factor_for_slope(base, slope)
-    c_state = opmod.with_creep_factor(base, k)
-    model = replace(v.model, contact=c_state)
-    J = contact_jacobian(model)  # [[c, μ2 k_h], [0, k_h]]
+    k, model, J = _at_slope(v, slope, base)
     c = float(J[0, 0])
-    r = fastest_root(model, v.rs, J, reached)
+    r = fastest_root(model, v.rs, J, reached, track)
     row = {
         "slope": float(slope),  # reached within eq 7-9 to brentq's 1e-13 (tests)
         "creep_reduction_factor": float(k),
@@ -302,8 +325,13 @@ def compute(vs: list[Variant], slopes, base, progress=None, workers: int = 2) ->
     thread (pipeline.core.parallel); the rows are those of the serial loop, in its order.
     """
     def one(i):
-        reached = reachable_part(vs[i].rs)
-        return [evaluate(vs[i], float(s), base, reached) for s in slopes]
+        reached, rs = reachable_part(vs[i].rs), vs[i].rs
+        # the roots of the matrix solved (the reached block, or the full one) followed from
+        # slope to slope
+        solved = ((reached.A, reached.B, reached.C) if reached is not None
+                  else (rs.A, rs.B, rs.C[:2]))
+        track = RankOne.of(*solved, _at_slope(vs[i], float(slopes[0]), base)[2])
+        return [evaluate(vs[i], float(s), base, reached, track) for s in slopes]
 
     with openblas_threads(1):  # in this process too, so the rows do not depend on ``workers``
         done = fork_map(one, list(range(len(vs))), workers,

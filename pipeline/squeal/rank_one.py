@@ -1,0 +1,107 @@
+r"""Eigenvalues of A + b gᵀ for many g: a rank-one update of one diagonalised matrix.
+
+Card
+----
+The regime map solves x' = (A + B J C) x at some 70 friction slopes per variant,
+where only the contact's lateral row of J changes with the slope:
+
+    B J C = b0 (c c0 + μ2 k_h c1)ᵀ + k_h b1 c1ᵀ,    J = [[c, μ2 k_h], [0, k_h]]
+
+(b0, b1 the columns of B, c0, c1 the rows of C), so A + B J C = A' + b0 gᵀ with the
+fixed A' = A + k_h b1 c1ᵀ and g = c c0 + μ2 k_h c1. With A' = V Λ V⁻¹
+diagonalised once, A' + b0 gᵀ is similar to the diagonal-plus-rank-one matrix
+Λ + u wᵀ (u = V⁻¹ b0, w = Vᵀ g), whose eigenvalues are the zeros of the secular
+function (matrix determinant lemma)
+
+    f(z) = 1 − Σ_i u_i w_i / (z − λ_i),    p(z) = Π_i (z − λ_i) f(z).
+
+They are found all at once by the Aberth–Ehrlich iteration on p (O. Aberth,
+Math. Comp. 27 (1973) 339-344; D. A. Bini, Numer. Algorithms 13 (1996) 179-200),
+
+    z_k ← z_k − N_k / (1 − N_k Σ_{j≠k} 1/(z_k − z_j)),
+    N_k = p/p' (z_k) = f / (f Σ_i 1/(z_k − λ_i) + f'),   f' = Σ_i u_i w_i/(z_k − λ_i)²,
+
+started from the roots at the previous slope (the roots move little between
+neighbouring slopes), each root frozen once its step is below ``tol`` of its
+modulus: O(n²) per step instead of LAPACK's O(n³) QR algorithm. The result is
+accepted only if every root converged within ``max_steps``, every step was finite,
+and the roots sum to the trace of Λ + u wᵀ; otherwise :meth:`RankOne.roots`
+returns None, the caller solves the matrix with LAPACK and restarts the iteration
+from those roots (tests compare both over the map's slopes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: relative step below which a root is converged
+TOL = 1e-14
+#: Aberth steps allowed before the caller falls back to LAPACK
+MAX_STEPS = 40
+#: relative defect of the trace identity Σ z = Σ λ + uᵀw that is accepted
+TRACE_TOL = 1e-9
+
+
+@dataclass
+class RankOne:
+    """A' = V Λ V⁻¹ and the fixed parts of u wᵀ; ``last``: the roots of the previous call."""
+
+    lam: np.ndarray   # (n,) eigenvalues of A'
+    u: np.ndarray     # (n,) V⁻¹ b0
+    Vc: np.ndarray    # (2, n) (c0, c1) V
+    k_h: float        # the fixed J[1, 1] that A' contains
+    last: np.ndarray  # (n,) starting roots of the next call
+
+    @classmethod
+    def of(cls, A: np.ndarray, B: np.ndarray, C: np.ndarray, J0: np.ndarray) -> RankOne:
+        """Diagonalise A' = A + k_h b1 c1ᵀ (k_h = J0[1, 1]); start from the roots at J0."""
+        k_h = float(J0[1, 1])
+        lam, V = np.linalg.eig(A + k_h * np.outer(B[:, 1], C[1]))
+        u = np.linalg.solve(V, B[:, 0].astype(complex))
+        start = np.linalg.eigvals(A + B @ J0 @ C)
+        return cls(lam, u, C @ V, k_h, start)
+
+    def roots(self, J: np.ndarray) -> np.ndarray | None:
+        """Eigenvalues of A + B J C (module card), or None where the iteration is not trusted.
+
+        ``J`` must have the contact Jacobian's form, [[c, μ2 k_h], [0, k_h]] with this k_h.
+        """
+        if J[1, 0] != 0.0 or J[1, 1] != self.k_h:
+            return None
+        w = J[0, 0] * self.Vc[0] + J[0, 1] * self.Vc[1]
+        z = _aberth(self.lam, self.u * w, self.last.copy())
+        if z is None:
+            return None
+        trace = self.lam.sum() + self.u @ w
+        if abs(z.sum() - trace) > TRACE_TOL * np.abs(self.lam).sum():
+            return None
+        self.last = z
+        return z
+
+    def restart(self, roots: np.ndarray) -> None:
+        """Start the next call from ``roots`` (LAPACK's, where :meth:`roots` declined)."""
+        self.last = np.asarray(roots, dtype=complex)
+
+
+def _aberth(lam: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray | None:
+    """Zeros of Π(z − λ_i)(1 − Σ r_i/(z − λ_i)) from the start ``z`` (module card), or None."""
+    act = np.ones(z.size, dtype=bool)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for _ in range(MAX_STEPS):
+            idx = np.flatnonzero(act)
+            za = z[idx]
+            D = 1.0 / (za[:, None] - lam[None, :])
+            f = 1.0 - D @ r
+            N = f / (f * D.sum(axis=1) + (D * D) @ r)  # p/p', 0 at a root (f = 0)
+            E = za[:, None] - z[None, :]
+            E[np.arange(idx.size), idx] = np.inf  # leave out j = k
+            dz = N / (1.0 - N * (1.0 / E).sum(axis=1))
+            if not np.all(np.isfinite(dz)):
+                return None
+            z[idx] = za - dz
+            act[idx[np.abs(dz) <= TOL * np.abs(za)]] = False
+            if not act.any():
+                return z
+    return None
