@@ -220,20 +220,11 @@ def fastest_root(model: Model, rs: RealSystem, J: np.ndarray, reached: Reached |
     """
     Acl = rs.A + rs.B @ J @ rs.C[:2]
     if reached is None:
-        lam = track.roots(J) if track is not None else None
-        if lam is None:
-            lam = np.linalg.eigvals(Acl)
-            if track is not None:
-                track.restart(lam)
+        lam = _eigenvalues(Acl, J, track)
         n_block = lam.size
     else:
         Ar = reached.A + reached.B @ J @ reached.C
-        block = track.roots(J) if track is not None else None
-        if block is None:
-            block = np.linalg.eigvals(Ar)
-            if track is not None:
-                track.restart(block)
-        lam = np.concatenate([block, reached.fixed])
+        lam = np.concatenate([_eigenvalues(Ar, J, track), reached.fixed])
         n_block = Ar.shape[0]
     osc = np.flatnonzero(lam.imag > 2 * np.pi * 1.0)
     i = osc[np.argmax(lam[osc].real)]
@@ -253,6 +244,19 @@ def fastest_root(model: Model, rs: RealSystem, J: np.ndarray, reached: Reached |
         "wheel_mode_fastest": model.wheel.labels[int(np.argmax(e))],
         "n_unstable": int(np.count_nonzero(osc.real > 0)),
     }
+
+
+def _eigenvalues(M: np.ndarray, J: np.ndarray, track: RankOne | None) -> np.ndarray:
+    """Eigenvalues of M = A + B J C: ``track``'s where it gives them, else LAPACK's.
+
+    ``track`` then restarts from LAPACK's.
+    """
+    lam = track.roots(J) if track is not None else None
+    if lam is None:
+        lam = np.linalg.eigvals(M)
+        if track is not None:
+            track.restart(lam)
+    return lam
 
 
 def _inverse_iteration(M: np.ndarray, L: complex) -> np.ndarray:
