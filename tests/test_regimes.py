@@ -274,6 +274,35 @@ def test_rank_one_roots_are_lapacks_along_a_slope_sweep():
     assert declined <= 3  # it is the fast path, not the exception
 
 
+def test_rank_one_deflates_the_states_the_contact_does_not_reach():
+    """Six states that neither input reaches (a decoupled block, as the circuits of the coupled
+    wheel that the contact does not excite): their roots stay on their poles, are deflated, and
+    the sweep stays on the fast path, every root within 1e-10 of LAPACK's."""
+    A1, B1, C1 = _random_system()
+    rng = np.random.default_rng(11)
+    A2 = rng.normal(size=(6, 6)) - 5.0 * np.eye(6)
+    A = np.block([[A1, np.zeros((40, 6))], [np.zeros((6, 40)), A2]])
+    B = np.vstack([B1, np.zeros((6, 2))])
+    C = np.hstack([C1, rng.normal(size=(2, 6))])
+    k_h = 3.0
+    js = [np.array([[c, 0.4 * k_h], [0.0, k_h]]) for c in np.linspace(-6, 6, 41)]
+    track = rank_one.RankOne.of(A, B, C, js[0])
+    declined = 0
+    for J in js:
+        z = track.roots(J)
+        if z is None:
+            declined += 1
+            track.restart(np.linalg.eigvals(A + B @ J @ C))
+            continue
+        ref = np.linalg.eigvals(A + B @ J @ C)
+        gap = np.abs(ref[:, None] - z[None, :])
+        assert np.all(gap.min(axis=1) <= 1e-10 * np.abs(ref).max()), J
+        assert len(set(gap.argmin(axis=1))) == ref.size
+    # the fast path stays the rule (without deflation it declined on 25 of these 41 points; the
+    # few declines left are where two of the reached roots nearly meet, as in the sweep above)
+    assert declined <= len(js) // 10
+
+
 def test_rank_one_declines_a_jacobian_of_another_form_and_an_iteration_it_cannot_trust(
         monkeypatch):
     A, B, C = _random_system()

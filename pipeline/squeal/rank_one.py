@@ -23,7 +23,15 @@ Math. Comp. 27 (1973) 339-344; D. A. Bini, Numer. Algorithms 13 (1996) 179-200),
 
 started from the roots at the previous slope (the roots move little between
 neighbouring slopes), each root frozen once its step is below ``tol`` of its
-modulus: O(n²) per step instead of LAPACK's O(n³) QR algorithm. The result is
+modulus: O(n²) per step instead of LAPACK's O(n³) QR algorithm.
+
+Deflation (as in the divide-and-conquer eigensolvers: J. J. Dongarra and
+D. C. Sorensen, SIAM J. Sci. Stat. Comput. 8 (1987) s139-s154): a state the
+contact does not reach or see has a residue u_i w_i at rounding level, and its
+root sits on the pole λ_i, where the iteration's 1/(z − λ_i) is not finite. To
+first order the root is λ_i + δ_i with δ_i = u_i w_i / (1 − Σ_{j≠i} u_j w_j/(λ_i − λ_j));
+where |δ_i| is below ``TOL`` |λ_i| (the accuracy of a converged root) λ_i is taken as
+the root and left out of the secular function, whose other roots are iterated. The result is
 accepted only if every root converged within ``max_steps``, every step was finite,
 and the roots sum to the trace of Λ + u wᵀ; otherwise :meth:`RankOne.roots`
 returns None, the caller solves the matrix with LAPACK and restarts the iteration
@@ -71,9 +79,12 @@ class RankOne:
         if J[1, 0] != 0.0 or J[1, 1] != self.k_h:
             return None
         w = J[0, 0] * self.Vc[0] + J[0, 1] * self.Vc[1]
-        z = _aberth(self.lam, self.u * w, self.last.copy())
+        r = self.u * w
+        fixed = _deflated(self.lam, r)
+        z = _aberth(self.lam[~fixed], r[~fixed], _without_nearest(self.last, self.lam[fixed]))
         if z is None:
             return None
+        z = np.concatenate([z, self.lam[fixed]])
         trace = self.lam.sum() + self.u @ w
         if abs(z.sum() - trace) > TRACE_TOL * np.abs(self.lam).sum():
             return None
@@ -83,6 +94,24 @@ class RankOne:
     def restart(self, roots: np.ndarray) -> None:
         """Start the next call from ``roots`` (LAPACK's, where :meth:`roots` declined)."""
         self.last = np.asarray(roots, dtype=complex)
+
+
+def _deflated(lam: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Mask of the poles that are roots to ``TOL`` (module card: |δ_i| ≤ TOL |λ_i|)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        D = 1.0 / (lam[:, None] - lam[None, :])
+        np.fill_diagonal(D, 0.0)
+        delta = np.abs(r) / np.abs(1.0 - D @ r)
+    return np.isfinite(delta) & (delta <= TOL * np.abs(lam))
+
+
+def _without_nearest(z: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """A copy of the roots ``z`` less the one nearest each of ``poles`` (each removed once)."""
+    left = np.ones(z.size, dtype=bool)
+    for p in poles:
+        d = np.where(left, np.abs(z - p), np.inf)
+        left[int(np.argmin(d))] = False
+    return z[left].copy()
 
 
 def _aberth(lam: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray | None:
