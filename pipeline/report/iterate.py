@@ -127,7 +127,9 @@ def scratch_copy(dest: Path, with_results: bool) -> Path:
 
     ``with_results``: also ``results/`` with its times and the ``__pycache__``
     folders beside the tracked sources (bytecode, numba's kernels; the copy keeps
-    the source times they check).
+    the source times they check), and ``results/.make/deps.mk``, whose fingerprint of
+    those times then matches, as in the user's own tree (without it every edit would
+    pay the regeneration of the import prerequisites, which a user's tree does not).
     """
     root = paths.ROOT
     files = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True,
@@ -143,7 +145,7 @@ def scratch_copy(dest: Path, with_results: bool) -> Path:
             if cache.is_dir():
                 shutil.copytree(cache, dest / rel / "__pycache__", dirs_exist_ok=True)
         shutil.copytree(root / "results", dest / "results", symlinks=True, dirs_exist_ok=True,
-                        ignore=shutil.ignore_patterns("bench", "verify", ".make", "modal3d",
+                        ignore=shutil.ignore_patterns("bench", "verify", "modal3d",
                                                      "modes_3d*", "wheel_solid.*",
                                                      "compare_axisym_3d.json"))
     os.symlink(root / ".venv", dest / ".venv")
