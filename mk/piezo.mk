@@ -44,7 +44,8 @@ $(R)/bench/piezo.json: $(PIEZO_PARAMS) $(SRC.piezo.bench) | $(ENV) ## piezo: wal
 	nice $(PIPE) piezo bench $(PIEZO_MODEL) --work $(R)/bench/piezo_run --out $@
 
 # make convergence: K^2 of (2,0), (3,0) under mesh refinement (family h = 2.83 ... 0.5 of
-# params/piezo_mesh.toml, solved exactly on the cyclic sector of one patch pair)
+# params/piezo_mesh.toml, and the coarser members of its two check families, solved exactly
+# on the cyclic sector of one patch pair; pipeline/piezo/convergence.py)
 $(R)/piezo/convergence.json: geometry/wheel.toml params/piezo.toml params/piezo_mesh.toml $(SRC.piezo.convergence) | $(ENV) ## piezo: K^2 under mesh refinement
 	nice $(PIPE) piezo convergence --wheel geometry/wheel.toml --piezo params/piezo.toml \
 	  --mesh params/piezo_mesh.toml --production-h $(PIEZO_H) --out $@

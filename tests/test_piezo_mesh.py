@@ -115,3 +115,42 @@ def test_study_reports_the_edge_refinement_against_the_production_member(tmp_pat
         (prod - 0.0061) / 0.0061, rel=1e-12)
     assert json.loads((tmp_path / "c.json").read_text())["edge_refinement"]["edge_sizes_m"] \
         == [1e-3, 5e-4]
+
+
+def test_similar_member_scales_every_size_and_keeps_the_grading_distance():
+    """Member h of the second check family: every size h times its h = 1 value, finer than the
+    stage's, and the distance over which the edge size grows to the bulk size the same for
+    every member (the base family scales it)."""
+    from pipeline.piezo.convergence import SIMILAR, SIMILAR_ZONE_M, similar_member
+
+    ms = gp.load_mesh(MESH_TOML)
+    for k, v in SIMILAR.items():
+        assert v < ms[k], k
+    for h in (2.83, 1.0, 0.71):
+        sz = gp.mesh_sizes(similar_member(ms, h), h)
+        assert sz["edge_zone"] == pytest.approx(SIMILAR_ZONE_M, rel=1e-12)
+        assert sz["edge"] == pytest.approx(SIMILAR["mesh.edge_size_m"] * h, rel=1e-12)
+        assert sz["patch"] == pytest.approx(SIMILAR["mesh.patch_size_m"] * h, rel=1e-12)
+        assert sz["rim_zone"] == ms["mesh.rim_zone_m"]
+
+
+def test_study_summarises_the_similar_family_and_the_production_deviation(tmp_path,
+                                                                          monkeypatch):
+    """The second check family's rows, its orders and the production K²'s deviation from its
+    finest member (stubbed solve with K² = K0 + C h: the observed order is 1)."""
+    from pipeline.piezo import convergence as cv
+
+    def fake(_wp, _pz, ms, h):
+        fine = ms["mesh.patch_size_m"] < 0.008   # a member of the second family
+        k = 0.0060 + (0.0002 if fine else 0.0005) * h
+        return {"h_scale": h, "K2_2_0": k, "K2_3_0": k + 0.001}
+
+    monkeypatch.setattr(cv, "k2_cyclic_at", fake)
+    res = cv.study("geometry/wheel.toml", "params/piezo.toml", tmp_path / "c.json",
+                   scales=(1.0,), production_h=1.0, graded_scales=(),
+                   similar_scales=(2.0, 1.41, 1.0))
+    sim = res["similar_check"]
+    assert [r["h_scale"] for r in sim["rows"]] == [2.0, 1.41, 1.0]
+    assert sim["observed_order_K2_2_0"] == pytest.approx(1.0, rel=1e-9)
+    assert res["production_rel_dev_from_similar_finest_K2_2_0"] == pytest.approx(
+        0.0003 / 0.0062, rel=1e-9)

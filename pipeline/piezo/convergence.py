@@ -35,6 +35,17 @@ one; they give no converged value. (The singularity belongs to the idealised
 perfect bond of zero thickness: an adhesive layer of finite stiffness would
 remove it.)
 
+Second check (:data:`SIMILAR`): every size finer than the stage's (the bulk,
+tread, web, rim and patches too, which matter as much as the edges), the
+edges graded at 1 mm per mm over a FIXED distance :data:`SIMILAR_ZONE_M`
+(the base family scales that distance with h, so its graded zone shrinks as it
+is refined). Its member h has h times member 1's size in the patches, around
+their edges and in the rim and web (only the short transitions between two
+sizes, one bulk size long, scale with h as in the base family), so its steps
+show how K² converges when everything near the patches is refined together;
+the summary gives its orders by triple and whether they agree
+(``asymptotic_*``), like the base family's.
+
 Output: ``--out``, a JSON table (``results/piezo/convergence.json``).
 """
 
@@ -133,6 +144,26 @@ GRADED_SCALES = (2.0, 1.41)
 GRADING_SLOPE = 0.4
 
 
+#: second check family (module card): sizes at h = 1 (m), each finer than the stage's
+SIMILAR = {"mesh.bulk_size_m": 0.025, "mesh.tread_size_m": 0.008, "mesh.web_size_m": 0.012,
+           "mesh.rim_size_m": 0.012, "mesh.patch_size_m": 0.006, "mesh.edge_size_m": 0.0015}
+#: its grading distance from the bonded-face edges (m), the same for every member: the size
+#: grows from the edge size to the bulk size over it (1 mm per mm at h = 1, h mm per mm at h)
+SIMILAR_ZONE_M = 0.0235
+#: members that `make convergence` solves (about a minute together); member 1.0 takes about
+#: 2 minutes and 5 GB, member 0.71 about 6 minutes and 12 GB (--similar-scales adds them)
+SIMILAR_SCALES = (2.83, 2.0, 1.41)
+
+
+def similar_member(ms: dict, h_scale: float) -> dict:
+    """Return the sizes of :data:`SIMILAR`'s member ``h_scale`` (to be meshed at ``h_scale``).
+
+    geometry.patches.mesh_sizes multiplies every entry by h, the grading distance
+    too; it is divided by h here so that it stays :data:`SIMILAR_ZONE_M`.
+    """
+    return {**ms, **SIMILAR, "mesh.edge_zone_m": SIMILAR_ZONE_M / h_scale}
+
+
 def edge_refined(ms: dict, edge_m: float) -> dict:
     """Return the sizes ``ms`` with the bonded-face edges refined to ``edge_m``.
 
@@ -145,7 +176,7 @@ def edge_refined(ms: dict, edge_m: float) -> dict:
 
 def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=True,
          production_h: float | None = None, graded_scales=GRADED_SCALES,
-         edge_sizes=()) -> dict:
+         edge_sizes=(), similar_scales=SIMILAR_SCALES) -> dict:
     """Run the refinement study and write ``output`` (JSON).
 
     ``production_h``: the stage's member (PIEZO_H): its K² (the very mesh the
@@ -154,6 +185,7 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
     ``edge_sizes`` (m, at h = 1 like every size of the family): the production
     member with only its bonded-face edges refined (:func:`edge_refined`), finest
     last: how much of the production K²'s error sits at the singular edges.
+    ``similar_scales``: members of the second check family (:func:`similar_member`).
     """
     mesh_toml = piezo.MESH_TOML if mesh_toml is None else mesh_toml
     wp = wheel.load_wheel(wheel_toml)
@@ -194,6 +226,21 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
                 kg = grows[-1][key]
                 res[f"production_rel_dev_from_graded_finest_{key}"] = (
                     (res["production"][key] - kg) / kg)
+    if similar_scales and cyclic:
+        srows = []
+        for h in sorted(similar_scales, reverse=True):
+            srows.append(k2_cyclic_at(wp, pz, similar_member(ms, h), h))
+            srows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+            print(f"[piezo convergence] similar h = {h}: " + ", ".join(
+                f"{k} = {v:.5g}" for k, v in srows[-1].items() if k.startswith(("K2", "n_dof"))),
+                flush=True)
+        res["similar_check"] = {"sizes_at_h1": SIMILAR, "edge_zone_m": SIMILAR_ZONE_M,
+                                **summarise(srows)}
+        if "production" in res:
+            for key in ("K2_2_0", "K2_3_0"):
+                ks = srows[-1][key]
+                res[f"production_rel_dev_from_similar_finest_{key}"] = (
+                    (res["production"][key] - ks) / ks)
     if edge_sizes and cyclic and "production" in res:
         erows = []
         for e in edge_sizes:
@@ -210,7 +257,9 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
     write_json(output, res,
                provenance([wheel_toml, piezo_toml, mesh_toml],
                           {"scales": list(scales), "cyclic": cyclic,
-                           "edge_sizes_m": list(edge_sizes)}))
+                           "edge_sizes_m": list(edge_sizes),
+                           "graded_scales": list(graded_scales),
+                           "similar_scales": list(similar_scales)}))
     return res
 
 
@@ -281,6 +330,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
                     help="the stage's member (PIEZO_H): its K2 and deviations")
     ap.add_argument("--graded-scales", type=float, nargs="*", default=list(GRADED_SCALES),
                     help="members of the edge-graded check family (none: skip)")
+    ap.add_argument("--similar-scales", type=float, nargs="*", default=list(SIMILAR_SCALES),
+                    help="members of the second check family, every size finer and the edges "
+                         "graded over a fixed distance (none: skip; member 1.0 takes about "
+                         "5 GB, 0.71 about 12 GB)")
     ap.add_argument("--edge-sizes", type=float, nargs="*", default=[],
                     help="bonded-face edge sizes (m, at h = 1: the member's h multiplies "
                          "them), finest last, at the production member with everything else "
@@ -293,4 +346,5 @@ def main(args: argparse.Namespace) -> None:
     """Run the refinement study."""
     study(args.wheel, args.piezo, Path(args.out), tuple(args.scales), args.mesh,
           cyclic=not args.full, production_h=args.production_h,
-          graded_scales=tuple(args.graded_scales), edge_sizes=tuple(args.edge_sizes))
+          graded_scales=tuple(args.graded_scales), edge_sizes=tuple(args.edge_sizes),
+          similar_scales=tuple(args.similar_scales))
