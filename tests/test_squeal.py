@@ -156,6 +156,24 @@ def test_real_product_is_the_real_part_of_the_complex_product():
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
 
 
+def test_real_projection_is_the_states_times_the_matrix(files):
+    """x(t) W from the diagonal coordinates (what the modal filter reads) equals the paper-basis
+    states of real_states times W, on a short multi-mode transient with wheel and track."""
+    model, p, _ = sq_inputs.build(
+        files / "modes.npz", files / "statespace.npz", sq_inputs.PARAMS, f_max_hz=1000.0
+    )
+    dt, every = sq_integ.choose_step(sq_integ.top_frequency(model), 25600.0, 40.0)
+    dg = sq_integ.diagonalise(model)
+    n_x = sq_model.real_system(model).A.shape[0]
+    x0 = np.zeros(n_x)
+    x0[: model.wheel.n] = model.wheel.phi[:, 0] * 0.05
+    resp = sq_integ.simulate(model, 0.01, dt, every, z0=sq_integ.x_to_z(dg, x0), dg=dg)
+    W = np.random.default_rng(4).normal(size=(n_x, 3))
+    ref = sq_integ.real_states(dg, resp, n_x) @ W
+    got = sq_integ.real_projection(dg, resp, W)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+
+
 # --- one mode: linear stability in closed form ----------------------------------------
 
 

@@ -29,7 +29,7 @@ from pipeline.core.signal import amplitude_spectrum
 from pipeline.squeal import contact as ct
 from pipeline.squeal import operating_point as opmod
 from pipeline.squeal.inputs import RADIUS_KEY, as_printed_contact, operating_point
-from pipeline.squeal.integrator import Diag, Response, diagonalise, real_states
+from pipeline.squeal.integrator import Diag, Response, diagonalise, real_projection
 from pipeline.squeal.model import Model, real_system
 from pipeline.squeal.windows import limit_cycle_from
 
@@ -139,10 +139,8 @@ def analyse(
     above = above[t[above] > 0.002] if above.size else above
     t_lin = float(t[above[0]]) if above.size else float(t[-1])
     out: dict = {"t_linear_end_s": t_lin}
-    X = real_states(dg or diagonalise(model), resp, real_system(model).A.shape[0])
-    if stab and len(stab[0]["_left"]) == X.shape[1] + 1:  # relaxed: the state is [x, u2]
-        X = np.hstack([X, resp.U[:, :1]])
-    out["unstable"] = _transient_rates(model, stab, q, X, t, t_lin, fs)
+    out["unstable"] = _transient_rates(model, stab, q, _filters(model, dg, resp, stab), t,
+                                       t_lin, fs)
     out.update(_limit_cycle(model, resp, fs))
     out["F3_min_N"] = float(np.min(resp.U[:, 1] + c.N))
     return out
@@ -181,12 +179,30 @@ def _rate_and_peak_keys(ana: dict, unstable: list[dict]) -> dict:
     return s
 
 
-def _transient_rates(model: Model, stab: list[dict], q, X, t, t_lin: float,
+def _filters(model: Model, dg: Diag | None, resp: Response, stab: list[dict]) -> dict:
+    """The modal filter η(t) = w·x(t) of each unstable eigenvalue (w its left eigenvector),
+    keyed by its index in ``stab``; x = [x, u2] for the relaxed contact."""
+    idx = [i for i, e in enumerate(stab) if e["sigma_per_s"] > 0]
+    if not idx:
+        return {}
+    n_x = real_system(model).A.shape[0]
+    w = np.array([stab[i]["_left"] for i in idx]).T  # (n_x or n_x + 1, m)
+    m = len(idx)
+    P = real_projection(dg or diagonalise(model), resp, np.hstack([w[:n_x].real,
+                                                                   w[:n_x].imag]))
+    eta = P[:, :m] + 1j * P[:, m:]
+    if w.shape[0] == n_x + 1:  # relaxed: the last state is u2
+        eta += resp.U[:, :1] * w[n_x][None, :]
+    return {i: eta[:, j] for j, i in enumerate(idx)}
+
+
+def _transient_rates(model: Model, stab: list[dict], q, eta: dict, t, t_lin: float,
                      fs: float) -> list[dict]:
-    """Per unstable eigenvalue: its modal-filter rate and its band-passed envelope rate."""
+    """Per unstable eigenvalue: its modal-filter rate (``eta``: :func:`_filters`) and its
+    band-passed envelope rate."""
     f_modes = model.wheel.f_hz
     rates = []
-    for e in stab:
+    for i, e in enumerate(stab):
         if e["sigma_per_s"] <= 0 or e["f_hz"] <= 0 or e["f_hz"] > fs / 2:
             continue
         r = e["mode_index"]
@@ -204,8 +220,7 @@ def _transient_rates(model: Model, stab: list[dict], q, X, t, t_lin: float,
                 if att + (o["sigma_per_s"] - e["sigma_per_s"]) * t_lin > math.log(0.01):
                     s_bp = float("nan")
                     break
-        w = e["_left"]  # X real: two real products, not a complex copy of X
-        s_mf = modal_filter_rate(X @ w.real + 1j * (X @ w.imag), t, t_lin)
+        s_mf = modal_filter_rate(eta[i], t, t_lin)
         rates.append(
             {
                 **{k: v for k, v in e.items() if not k.startswith("_")},

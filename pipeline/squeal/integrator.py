@@ -370,6 +370,20 @@ def real_states(dg: Diag, resp: Response, n_x: int) -> np.ndarray:
     return X
 
 
+def real_projection(dg: Diag, resp: Response, W: np.ndarray) -> np.ndarray:
+    """x(t) W (k, m) for a real (n_x, m) matrix W, without forming the states x(t).
+
+    Each block of x is Re(Z_b T_bᵀ), and Re(Z_b T_bᵀ) W_b = Re(Z_b (T_bᵀ W_b)) for a real
+    W_b: a product with m columns instead of n_x (what a modal filter needs of x).
+    """
+    W = np.asarray(W, dtype=float)
+    Z = np.hstack([resp.Zw, resp.Zt])
+    out = np.zeros((Z.shape[0], W.shape[1]))
+    for sz, sx, T, _ in dg.to_real:
+        out += _real_product(Z[:, sz], T.T @ W[sx])
+    return out
+
+
 def _real_product(Z: np.ndarray, W: np.ndarray) -> np.ndarray:
     """Re(Z W) = Re Z Re W − Im Z Im W as one real product.
 
