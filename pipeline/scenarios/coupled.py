@@ -220,26 +220,26 @@ def eigen_modes(b: Blocks) -> list[dict]:
     lam, V = np.linalg.eig(b.A)
     n, k = b.n_modes, len(b.rl)
     Th, C, L = b.Theta, b.CS_F, b.L_H
-    out = []
-    for idx in np.flatnonzero(lam.imag > 1e-9 * np.abs(lam)):
-        v = V[:, idx]
-        qd, q = v[:n], v[n:2 * n]
-        e_mech_i = 0.5 * (np.abs(qd) ** 2 + (b.Om * np.abs(q)) ** 2)
-        Q = np.zeros(Th.shape[1], complex)
-        Q[b.rl] = v[2 * n + k:2 * n + 2 * k]
-        Q[b.r] = v[2 * n + 2 * k:]
-        Qd = np.zeros(Th.shape[1], complex)
-        Qd[b.rl] = v[2 * n:2 * n + k]
-        live = np.concatenate([b.rl, b.r, b.open]).astype(int)
-        Vj = np.zeros(Th.shape[1], complex)
-        if live.size:
-            Cl = C[np.ix_(live, live)]
-            Vj[live] = np.linalg.solve(Cl, Q[live] - Th[:, live].T @ q)
-        e_el = 0.5 * float(np.real(np.conj(Vj) @ C @ Vj) + np.sum(L * np.abs(Qd) ** 2))
-        e_mech = float(e_mech_i.sum())
-        out.append({"f_hz": abs(lam[idx]) / (2 * np.pi), "zeta": -lam[idx].real / abs(lam[idx]),
-                    "mode": int(np.argmax(e_mech_i)), "mech_share": e_mech / (e_mech + e_el),
-                    "lambda": complex(lam[idx])})
+    idx = np.flatnonzero(lam.imag > 1e-9 * np.abs(lam))
+    v = V[:, idx]  # one column per oscillatory eigenvalue
+    qd, q = v[:n], v[n:2 * n]
+    e_mech_i = 0.5 * (np.abs(qd) ** 2 + (b.Om[:, None] * np.abs(q)) ** 2)   # (n, m)
+    c = Th.shape[1]
+    Q = np.zeros((c, idx.size), complex)
+    Q[b.rl] = v[2 * n + k:2 * n + 2 * k]
+    Q[b.r] = v[2 * n + 2 * k:]
+    Qd = np.zeros((c, idx.size), complex)
+    Qd[b.rl] = v[2 * n:2 * n + k]
+    live = np.concatenate([b.rl, b.r, b.open]).astype(int)
+    Vj = np.zeros((c, idx.size), complex)
+    if live.size:
+        Vj[live] = np.linalg.solve(C[np.ix_(live, live)], Q[live] - Th[:, live].T @ q)
+    e_el = 0.5 * (np.einsum("im,ij,jm->m", Vj.conj(), C, Vj).real + L @ np.abs(Qd) ** 2)
+    e_mech = e_mech_i.sum(axis=0)
+    out = [{"f_hz": abs(lam[j]) / (2 * np.pi), "zeta": -lam[j].real / abs(lam[j]),
+            "mode": int(np.argmax(e_mech_i[:, col])),
+            "mech_share": float(e_mech[col] / (e_mech[col] + e_el[col])),
+            "lambda": complex(lam[j])} for col, j in enumerate(idx)]
     return sorted(out, key=lambda d: d["f_hz"])
 
 
