@@ -191,20 +191,13 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
     wp = wheel.load_wheel(wheel_toml)
     pz = pm.load(piezo_toml)
     ms = gp.load_mesh(mesh_toml)
-    rows = []
-    for h in sorted(scales, reverse=True):
-        rows.append(k2_cyclic_at(wp, pz, ms, h) if cyclic else k2_at(wp, pz, ms, h))
-        rows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-        print(f"[piezo convergence] h = {h}: " + ", ".join(
-            f"{k} = {v:.5g}" for k, v in rows[-1].items() if k.startswith(("K2", "n_dof"))),
-            flush=True)
+    rows = _solve([(f"h = {h}", ms, h) for h in sorted(scales, reverse=True)], wp, pz, cyclic)
     res = summarise(rows)
     if production_h is not None:
         # the stage (mk/piezo.mk, --cyclic) solves this very sector mesh: its K² is this row's
         row = next((r for r in rows if abs(r["h_scale"] - production_h) < 1e-12), None)
         if row is None:
-            row = k2_cyclic_at(wp, pz, ms, production_h) if cyclic else k2_at(wp, pz, ms,
-                                                                             production_h)
+            row = _solve([(f"h = {production_h}", ms, production_h)], wp, pz, cyclic)[0]
         res["production"] = row
         res["production_h_stage"] = production_h
         for key in ("K2_2_0", "K2_3_0"):
@@ -212,48 +205,22 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
                 k0 = res[f"extrapolated_{key}"]
                 res[f"production_rel_dev_from_extrapolated_{key}"] = (row[key] - k0) / k0
     if graded_scales and cyclic:
-        gms = {**ms, **GRADED}
-        grows = []
-        for h in sorted(graded_scales, reverse=True):
-            grows.append(k2_cyclic_at(wp, pz, gms, h))
-            grows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-            print(f"[piezo convergence] graded h = {h}: " + ", ".join(
-                f"{k} = {v:.5g}" for k, v in grows[-1].items() if k.startswith(("K2", "n_dof"))),
-                flush=True)
+        grows = _solve([(f"graded h = {h}", {**ms, **GRADED}, h)
+                        for h in sorted(graded_scales, reverse=True)], wp, pz)
         res["graded_check"] = {"sizes_changed": GRADED, **summarise(grows)}
-        if "production" in res:
-            for key in ("K2_2_0", "K2_3_0"):
-                kg = grows[-1][key]
-                res[f"production_rel_dev_from_graded_finest_{key}"] = (
-                    (res["production"][key] - kg) / kg)
+        _deviation(res, grows, "graded_finest")
     if similar_scales and cyclic:
-        srows = []
-        for h in sorted(similar_scales, reverse=True):
-            srows.append(k2_cyclic_at(wp, pz, similar_member(ms, h), h))
-            srows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-            print(f"[piezo convergence] similar h = {h}: " + ", ".join(
-                f"{k} = {v:.5g}" for k, v in srows[-1].items() if k.startswith(("K2", "n_dof"))),
-                flush=True)
+        srows = _solve([(f"similar h = {h}", similar_member(ms, h), h)
+                        for h in sorted(similar_scales, reverse=True)], wp, pz)
         res["similar_check"] = {"sizes_at_h1": SIMILAR, "edge_zone_m": SIMILAR_ZONE_M,
                                 **summarise(srows)}
-        if "production" in res:
-            for key in ("K2_2_0", "K2_3_0"):
-                ks = srows[-1][key]
-                res[f"production_rel_dev_from_similar_finest_{key}"] = (
-                    (res["production"][key] - ks) / ks)
+        _deviation(res, srows, "similar_finest")
     if edge_sizes and cyclic and "production" in res:
-        erows = []
-        for e in edge_sizes:
-            erows.append(k2_cyclic_at(wp, pz, edge_refined(ms, e), production_h))
-            erows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-            print(f"[piezo convergence] edges {e * production_h * 1e3:g} mm: " + ", ".join(
-                f"{k} = {v:.5g}" for k, v in erows[-1].items() if k.startswith(("K2", "n_dof"))),
-                flush=True)
+        erows = _solve([(f"edges {e * production_h * 1e3:g} mm", edge_refined(ms, e),
+                         production_h) for e in edge_sizes], wp, pz)
         res["edge_refinement"] = {"h_scale": production_h, "grading_slope": GRADING_SLOPE,
                                   "edge_sizes_m": list(edge_sizes), "rows": erows}
-        for key in ("K2_2_0", "K2_3_0"):
-            ke = erows[-1][key]
-            res[f"production_rel_dev_from_finest_edges_{key}"] = (res["production"][key] - ke) / ke
+        _deviation(res, erows, "finest_edges")
     write_json(output, res,
                provenance([wheel_toml, piezo_toml, mesh_toml],
                           {"scales": list(scales), "cyclic": cyclic,
@@ -261,6 +228,27 @@ def study(wheel_toml, piezo_toml, output, scales=SCALES, mesh_toml=None, cyclic=
                            "graded_scales": list(graded_scales),
                            "similar_scales": list(similar_scales)}))
     return res
+
+
+def _solve(members: list[tuple[str, dict, float]], wp: dict, pz: dict,
+           cyclic: bool = True) -> list[dict]:
+    """Rows of K² for each (label, mesh sizes, h) member, with the peak memory so far."""
+    rows = []
+    for label, sizes, h in members:
+        rows.append(k2_cyclic_at(wp, pz, sizes, h) if cyclic else k2_at(wp, pz, sizes, h))
+        rows[-1]["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
+        print(f"[piezo convergence] {label}: " + ", ".join(
+            f"{k} = {v:.5g}" for k, v in rows[-1].items() if k.startswith(("K2", "n_dof"))),
+            flush=True)
+    return rows
+
+
+def _deviation(res: dict, rows: list[dict], name: str) -> None:
+    """The production K²'s relative deviation from the last (finest) of ``rows``."""
+    if "production" in res:
+        for key in ("K2_2_0", "K2_3_0"):
+            k = rows[-1][key]
+            res[f"production_rel_dev_from_{name}_{key}"] = (res["production"][key] - k) / k
 
 
 def summarise(rows: list[dict]) -> dict:
