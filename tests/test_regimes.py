@@ -254,24 +254,32 @@ def _random_system(n=40, seed=5):
     return A, rng.normal(size=(n, 2)), rng.normal(size=(2, n))
 
 
-def test_rank_one_roots_are_lapacks_along_a_slope_sweep():
-    """The secular-equation roots, followed from slope to slope, against LAPACK's eigenvalues of
-    A + B J C at every step (each root matched to its nearest), with J of the contact's form."""
-    A, B, C = _random_system()
-    k_h = 3.0
-    js = [np.array([[c, 0.4 * k_h * (1 + 0.1 * c)], [0.0, k_h]]) for c in np.linspace(-6, 6, 61)]
+def _declines_along(A, B, C, js) -> int:
+    """Follow the roots of A + B J C along ``js`` as the map does (LAPACK's where the iteration
+    declines); check every accepted step against LAPACK's eigenvalues, each within 1e-10 of a
+    computed root and one computed root per eigenvalue. Return the number of declines."""
     track = rank_one.RankOne.of(A, B, C, js[0])
     declined = 0
     for J in js:
         z = track.roots(J)
+        ref = np.linalg.eigvals(A + B @ J @ C)
         if z is None:
             declined += 1
+            track.restart(ref)
             continue
-        ref = np.linalg.eigvals(A + B @ J @ C)
         gap = np.abs(ref[:, None] - z[None, :])
         assert np.all(gap.min(axis=1) <= 1e-10 * np.abs(ref).max()), J
-        assert len(set(gap.argmin(axis=1))) == ref.size  # one computed root per eigenvalue
-    assert declined <= 3  # it is the fast path, not the exception
+        assert len(set(gap.argmin(axis=1))) == ref.size
+    return declined
+
+
+def test_rank_one_roots_are_lapacks_along_a_slope_sweep():
+    """The secular-equation roots, followed from slope to slope, against LAPACK's eigenvalues of
+    A + B J C at every step, with J of the contact's form."""
+    A, B, C = _random_system()
+    k_h = 3.0
+    js = [np.array([[c, 0.4 * k_h * (1 + 0.1 * c)], [0.0, k_h]]) for c in np.linspace(-6, 6, 61)]
+    assert _declines_along(A, B, C, js) <= 3  # it is the fast path, not the exception
 
 
 def test_rank_one_deflates_the_states_the_contact_does_not_reach():
@@ -286,21 +294,9 @@ def test_rank_one_deflates_the_states_the_contact_does_not_reach():
     C = np.hstack([C1, rng.normal(size=(2, 6))])
     k_h = 3.0
     js = [np.array([[c, 0.4 * k_h], [0.0, k_h]]) for c in np.linspace(-6, 6, 41)]
-    track = rank_one.RankOne.of(A, B, C, js[0])
-    declined = 0
-    for J in js:
-        z = track.roots(J)
-        if z is None:
-            declined += 1
-            track.restart(np.linalg.eigvals(A + B @ J @ C))
-            continue
-        ref = np.linalg.eigvals(A + B @ J @ C)
-        gap = np.abs(ref[:, None] - z[None, :])
-        assert np.all(gap.min(axis=1) <= 1e-10 * np.abs(ref).max()), J
-        assert len(set(gap.argmin(axis=1))) == ref.size
     # the fast path stays the rule (without deflation it declined on 25 of these 41 points; the
     # few declines left are where two of the reached roots nearly meet, as in the sweep above)
-    assert declined <= len(js) // 10
+    assert _declines_along(A, B, C, js) <= len(js) // 10
 
 
 def test_rank_one_declines_a_jacobian_of_another_form_and_an_iteration_it_cannot_trust(
