@@ -40,8 +40,15 @@ FIG    := $(R)/figures
 DEPS_MK := $(R)/.make/deps.mk
 $(if $(shell $(PYTHON) -m pipeline.core.deps $(DEPS_MK) || echo fail),$(error pipeline/core/deps.py failed))
 include $(DEPS_MK)
-# the command every stage rule calls
-PIPE := $(PY) -m pipeline
+# the command every stage rule calls. It does not run an action again when the rule's
+# prerequisites, which make exports to it, are unchanged in content since its last
+# successful run (a file touched or saved again with the same bytes): it touches the
+# outputs instead (pipeline/core/memo.py). PIPE_RUN always runs (the benchmarks, which
+# measure time); so does every command under `make -B` or MEMO=0.
+PIPE     := $(PY) -m pipeline
+PIPE_RUN := env MEMO=0 $(PIPE)
+export MEMO_PREREQS = $^
+export MEMO_DIR := $(R)/.make/memo
 
 # Each mk/*.mk adds its final files to these (GROUPED: the members of grouped rules,
 # KEEP: the target patterns of its pattern rules and its results named in no other list).

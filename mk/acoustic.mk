@@ -20,7 +20,7 @@ acoustic: $(R)/paper_case/acoustic/summary.json $(R)/acoustic/summary.json $(for
 # make bench: 51 x 51 maps on both planes at both times, and the spectrum at the 1 m point
 $(R)/bench/acoustic.json: $(ACOUSTIC_MODES) $(ACOUSTIC_RESP) $(ACOUSTIC_PARAMS) \
     $(SRC.acoustic.bench) | $(ENV) ## acoustic: map and spectrum wall times
-	$(PIPE) acoustic bench --modes $(ACOUSTIC_MODES) --response $(ACOUSTIC_RESP) \
+	$(PIPE_RUN) acoustic bench --modes $(ACOUSTIC_MODES) --response $(ACOUSTIC_RESP) \
 	  --params $(ACOUSTIC_PARAMS) --out $@
 
 # make convergence: on-axis piston error against panel size (observed order)

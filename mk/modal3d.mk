@@ -42,7 +42,7 @@ $(R)/modal/convergence_3d.json: geometry/wheel.toml $(R)/mesh/wheel_section.msh 
 # Timings and peak memory: axisymmetric wheelset, 3D wheel with PARDISO and SuperLU
 $(R)/bench/modal.json: geometry/wheel.toml $(R)/mesh/wheelset_section.msh params/materials.toml \
   $(SRC.modal.bench) $(SRC.modal.bench-worker) | $(ENV) ## modal: wall time and peak memory, PARDISO vs SuperLU
-	nice $(PIPE) modal bench --geometry geometry/wheel.toml \
+	nice $(PIPE_RUN) modal bench --geometry geometry/wheel.toml \
 	  --wheelset-section $(R)/mesh/wheelset_section.msh --h $(BENCH3D_H) \
 	  --superlu-h $(BENCH3D_SUPERLU_H) --out $@
 

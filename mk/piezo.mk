@@ -41,7 +41,7 @@ piezo: $(R)/piezo/summary.json $(PIEZO_FIGS) ## the piezo stage: K^2, shunts, Ta
 
 # make bench: short + open eigenproblems at the production mesh (wall time, peak RSS)
 $(R)/bench/piezo.json: $(PIEZO_PARAMS) $(SRC.piezo.bench) | $(ENV) ## piezo: wall time and peak memory of the short + open solves
-	nice $(PIPE) piezo bench $(PIEZO_MODEL) --work $(R)/bench/piezo_run --out $@
+	nice $(PIPE_RUN) piezo bench $(PIEZO_MODEL) --work $(R)/bench/piezo_run --out $@
 
 # make convergence: K^2 of (2,0), (3,0) under mesh refinement (family h = 2.83 ... 0.5 of
 # params/piezo_mesh.toml, and the coarser members of its two check families, solved exactly

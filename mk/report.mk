@@ -37,6 +37,6 @@ ALL_TARGETS += $(REPORT) $(R)/report.html
 # measurement when there is one (for make, a source file), redrawn at the end.
 iterate: $(SRC.report.iterate) | $(ENV) ## the cost of a design iteration: shunt, patch and wheel edit -> make all; make all from clean (~15 min)
 	@$(MAKE) --no-print-directory all
-	$(PIPE) report iterate --out $(R)/bench/iterate.json
+	$(PIPE_RUN) report iterate --out $(R)/bench/iterate.json
 	@$(MAKE) --no-print-directory $(REPORT)
 .PHONY: iterate

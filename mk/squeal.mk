@@ -15,7 +15,7 @@ squeal: $(R)/paper_case/squeal/summary.json $(R)/squeal/summary.json ## baseline
 
 # make bench: production integrator vs scipy solve_ivp over the same window
 $(R)/bench/squeal.json: $(SQUEAL_IN) $(SRC.squeal.bench) | $(ENV) ## squeal: sim s per wall s, speed-up vs solve_ivp
-	nice $(PIPE) squeal bench $(SQUEAL_ARGS) --out $@
+	nice $(PIPE_RUN) squeal bench $(SQUEAL_ARGS) --out $@
 
 # make convergence: time-step halving, and wheel modes retained to 6 kHz vs 10 kHz
 #   (the 10 kHz modal file gives the "high" model; its modes below 6 kHz the "low" one)

@@ -27,7 +27,7 @@ track: $(TRACK_OUT) $(TRACK_FIGS) ## rail section, track receptances and state s
 
 # make bench: section properties, the response at 500 frequencies and the fit, each timed
 $(R)/bench/track.json: $(TRACK_IN) $(SRC.track.bench) | $(ENV) ## track: section, response and fit wall times
-	nice $(PIPE) track bench $(TRACK_ARGS) --out $@
+	nice $(PIPE_RUN) track bench $(TRACK_ARGS) --out $@
 
 ALL_TARGETS   += $(TRACK_OUT) $(TRACK_FIGS)
 BENCH_TARGETS += $(R)/bench/track.json

@@ -12,7 +12,8 @@ of both operating cases so, paying the start-up and imports once). The stage tab
 action module imported, by name (importlib) on purpose: a command then imports
 only its own modules, so its Make prerequisites (derived from those imports by
 ``pipeline.core.deps``, which also reads the ACTIONS tables) are exactly the
-files it runs.
+files it runs. Run by make, a command whose rule's prerequisites are unchanged in
+content since its last successful run is not run again (pipeline.core.memo).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import importlib
 import sys
 
 from pipeline.core.deps import actions
+from pipeline.core.memo import Memo
 from pipeline.core.errors import PipelineError
 
 # stage: what it does (the order is the DAG's: a stage imports only earlier ones)
@@ -68,18 +70,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: stage {stage} has no action {name!r}\n\n{_stage_usage(stage, table)}",
               file=sys.stderr)
         return 2
+    memo = Memo.from_env([stage, name, *argv])
+    if memo is not None and memo.unchanged():
+        memo.keep()
+        return 0
     module, help_ = table[name]
     mod = importlib.import_module(module)
     parser = argparse.ArgumentParser(prog=f"python -m pipeline {stage} {name}", description=help_,
                                      epilog=f"{THEN} <options>: run again with those options")
     mod.add_arguments(parser)
     runs = [parser.parse_args(part) for part in _split(argv)]  # all parsed before any runs
+    if memo is not None:
+        memo.start()
     try:
         for args in runs:
             mod.main(args)
     except PipelineError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if memo is not None:
+        memo.record()
     return 0
 
 

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from pipeline import __version__
+from pipeline.core import memo
 from pipeline.core.errors import ResultError
 
 RESULTS = Path(os.environ.get("WHEELSQUEAL_RESULTS", "results"))
@@ -105,7 +106,8 @@ def provenance(
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; move it into place on success.
 
-    On any exception the temporary file is removed and ``path`` is untouched.
+    On any exception the temporary file is removed and ``path`` is untouched. The
+    file is noted as an output of the command (pipeline.core.memo).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -121,6 +123,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
+        memo.note_written(path)
     finally:
         if tmp.exists():
             tmp.unlink()

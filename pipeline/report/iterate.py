@@ -90,10 +90,11 @@ def _tree_rss(proc: psutil.Process) -> int:
 
 
 #: what a calling make puts in the environment (its flags and jobserver; the variables
-#: set on its command line, e.g. ``make bench``'s JOBS=1; the BLAS threads it exports):
-#: the timed make must pick its own defaults, as a user's ``make all`` does
+#: set on its command line, e.g. ``make bench``'s JOBS=1; the BLAS threads it exports; the
+#: memo's switch and prerequisites, pipeline.core.memo): the timed make must pick its own
+#: defaults, as a user's ``make all`` does
 _MAKE_ENV = ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "JOBS", "CORES", "BLAS_THREADS",
-             "OPENBLAS_NUM_THREADS")
+             "OPENBLAS_NUM_THREADS", "MEMO", "MEMO_PREREQS", "MEMO_DIR")
 
 
 def _user_env() -> dict:
