@@ -22,6 +22,14 @@ def _env(monkeypatch, tmp_path, *prereqs):
     monkeypatch.delenv("MAKEFLAGS", raising=False)
 
 
+def _rewrite(path: Path, text: str) -> None:
+    """Write ``path`` again with a time one second after its last (a clock tick can be
+    coarser than the test's steps)."""
+    t = path.stat().st_mtime_ns
+    path.write_text(text)
+    os.utime(path, ns=(t + 10**9, t + 10**9))
+
+
 def _run(args, out: Path, text: str) -> None:
     """One successful run of a fake action that writes ``out`` and a summary beside it, as
     the stages write (pipeline.core.io.atomic_path)."""
@@ -47,17 +55,17 @@ def test_a_touched_input_keeps_the_outputs_and_a_changed_one_reruns(tmp_path, mo
     assert set(rec["outputs"]) == {str(out), str(out.parent / "summary.json")}  # not other.txt
 
     t_old = out.stat().st_mtime_ns
-    time.sleep(0.02)
-    src.write_text("a = 1\n")  # the same bytes again: a newer file, the same content
+    time.sleep(0.02)  # the kept outputs' new time must be later than their old one
+    _rewrite(src, "a = 1\n")  # the same bytes again: a newer file, the same content
     m = mm.Memo.from_env(args)
     assert m.unchanged()
     m.keep()
     assert out.read_text() == "result" and out.stat().st_mtime_ns > t_old
     assert mm.Memo.from_env(args).unchanged()  # the record follows the touched outputs
 
-    src.write_text("a = 2\n")
+    _rewrite(src, "a = 2\n")
     assert not mm.Memo.from_env(args).unchanged()
-    src.write_text("a = 1\n")  # back to the recorded content
+    _rewrite(src, "a = 1\n")  # back to the recorded content
     assert mm.Memo.from_env(args).unchanged()
     assert not mm.Memo.from_env([*args, "--then"]).unchanged()  # another command line
 
@@ -71,7 +79,7 @@ def test_a_changed_or_missing_output_or_another_input_set_reruns(tmp_path, monke
     args = ["s", "a", "--out", str(out)]
     _run(args, out, "1")
     assert mm.Memo.from_env(args).unchanged()
-    out.write_text("edited by hand")
+    _rewrite(out, "edited by hand")
     assert not mm.Memo.from_env(args).unchanged()
     _run(args, out, "1")
     out.unlink()
@@ -94,6 +102,20 @@ def test_a_failed_run_leaves_no_record(tmp_path, monkeypatch):
     m.start()
     m.record()  # a run that wrote nothing: no record, so it always runs
     assert mm.Memo.from_env(args).rec is None
+
+
+def test_a_result_read_by_several_commands_is_hashed_once(tmp_path, monkeypatch):
+    src = tmp_path / "response.npz"
+    src.write_bytes(b"x" * 1000)
+    _env(monkeypatch, tmp_path, src)
+    calls = []
+    sha = mm._sha256
+    monkeypatch.setattr(mm, "_sha256", lambda p: calls.append(p) or sha(p))
+    first, second = mm.Memo.from_env(["s", "a"]), mm.Memo.from_env(["s", "b"])
+    assert calls == [src] and first.prereqs == second.prereqs
+    _rewrite(src, "y" * 1001)  # rewritten: hashed again
+    assert mm.Memo.from_env(["s", "a"]).prereqs[str(src)][2] != first.prereqs[str(src)][2]
+    assert len(calls) == 2
 
 
 @pytest.mark.parametrize("env", [{"MEMO": "0"}, {"MAKEFLAGS": "B -j2 --jobserver-auth=3,4"},

@@ -17,7 +17,8 @@ sees the rule done and the rules after it, which find their own prerequisites
 unchanged in turn, are skipped the same way.
 
 A prerequisite whose size and modification time are those of the record is
-taken to be unchanged without reading it; any other is hashed. A missing or
+taken to be unchanged without reading it; any other is hashed, once for all the
+commands that read it (``MEMO_DIR/hashes``). A missing or
 changed output, another set of prerequisites, or a failed or interrupted run (its
 record is dropped before it starts) run the action. ``MEMO=0`` in the environment,
 or ``make -B``, always run it; the Makefile runs the benchmarks with ``MEMO=0``
@@ -49,14 +50,27 @@ def _stat(path: Path) -> list[int]:
     return [st.st_size, st.st_mtime_ns]
 
 
-def prerequisites_state(paths: list[str], old: dict | None) -> dict:
-    """{path: [size, mtime_ns, sha256]}, reusing ``old``'s hash where size and mtime agree."""
+def prerequisites_state(paths: list[str], old: dict | None, memo_dir: Path) -> dict:
+    """{path: [size, mtime_ns, sha256]}, reusing a hash where size and time agree: ``old``'s,
+    or the one another command took of the same file (``memo_dir``/hashes: a result that
+    several rules read is hashed once)."""
     old = old or {}
     out = {}
     for p in paths:
         st = _stat(Path(p))
         prev = old.get(p)
-        out[p] = st + [prev[2] if prev and prev[:2] == st else _sha256(Path(p))]
+        if prev and prev[:2] == st:
+            out[p] = prev
+            continue
+        cache = memo_dir / "hashes" / f"{hashlib.sha256(p.encode()).hexdigest()}.json"
+        try:
+            known = json.loads(cache.read_text())
+        except (OSError, ValueError):
+            known = None
+        if not (known and known[:2] == st):
+            known = st + [_sha256(Path(p))]
+            _write(cache, known)
+        out[p] = known
     return out
 
 
@@ -76,9 +90,9 @@ def _forced() -> bool:
     return bool(flags) and not flags[0].startswith("-") and "B" in flags[0]
 
 
-def _write(path: Path, rec: dict) -> None:
+def _write(path: Path, rec) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.part")  # two commands may write one hash
     tmp.write_text(json.dumps(rec))
     tmp.replace(path)
 
@@ -109,8 +123,8 @@ class Memo:
         except (OSError, ValueError):
             rec = None
         paths = [p for p in os.environ["MEMO_PREREQS"].split() if Path(p).is_file()]
-        return cls(list(args), path, prerequisites_state(paths, rec["prereqs"] if rec else None),
-                   rec)
+        state = prerequisites_state(paths, rec["prereqs"] if rec else None, path.parent)
+        return cls(list(args), path, state, rec)
 
     def unchanged(self) -> bool:
         """Every prerequisite has the recorded content and every output is as the run left it."""
