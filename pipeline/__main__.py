@@ -23,8 +23,8 @@ import importlib
 import sys
 
 from pipeline.core.deps import actions
-from pipeline.core.memo import Memo
 from pipeline.core.errors import PipelineError
+from pipeline.core.memo import Memo
 
 # stage: what it does (the order is the DAG's: a stage imports only earlier ones)
 STAGES = {

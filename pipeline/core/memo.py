@@ -11,16 +11,17 @@ successful run it records, under the command line's SHA-256 in ``MEMO_DIR``
 (``results/.make/memo``), the SHA-256 of each prerequisite of the rule (make
 exports them as ``MEMO_PREREQS``: ``$^``, the order-only ones excluded) and the
 size and modification time of each output (each file the run wrote, as
-pipeline.core.io notes them). When make runs the same command again and every prerequisite has the recorded content and every output is
-as the run left it, the action is not run: its outputs are touched, so that make
-sees the rule done and the rules after it, which find their own prerequisites
-unchanged in turn, are skipped the same way.
+pipeline.core.io notes them). When make runs the same command again and every
+prerequisite has the recorded content and every output is as the run left it,
+the action is not run: its outputs are touched, so that make sees the rule done
+and the rules after it, which find their own prerequisites unchanged in turn,
+are skipped the same way.
 
 A prerequisite whose size and modification time are those of the record is
 taken to be unchanged without reading it; any other is hashed, once for all the
-commands that read it (``MEMO_DIR/hashes``). A missing or
-changed output, another set of prerequisites, or a failed or interrupted run (its
-record is dropped before it starts) run the action. ``MEMO=0`` in the environment,
+commands that read it (``MEMO_DIR/hashes``). A missing or changed output,
+another set of prerequisites, or a failed or interrupted run (its record is
+dropped before it starts) run the action. ``MEMO=0`` in the environment,
 or ``make -B``, always run it; the Makefile runs the benchmarks with ``MEMO=0``
 (they measure time, not a function of their inputs).
 """
@@ -51,9 +52,11 @@ def _stat(path: Path) -> list[int]:
 
 
 def prerequisites_state(paths: list[str], old: dict | None, memo_dir: Path) -> dict:
-    """{path: [size, mtime_ns, sha256]}, reusing a hash where size and time agree: ``old``'s,
-    or the one another command took of the same file (``memo_dir``/hashes: a result that
-    several rules read is hashed once)."""
+    """Return {path: [size, mtime_ns, sha256]} of the prerequisites ``paths``.
+
+    A hash is reused where size and time agree: ``old``'s, or the one another command
+    took of the same file (``memo_dir``/hashes: a result several rules read is hashed once).
+    """
     old = old or {}
     out = {}
     for p in paths:
@@ -109,10 +112,10 @@ class Memo:
 
     @classmethod
     def from_env(cls, args: list[str]) -> Memo | None:
-        """The memo of ``args`` (``<stage> <action> <options>``) when make runs it, else None.
+        """Return the memo of ``args`` (``<stage> <action> <options>``) when make runs it.
 
         make exports MEMO_PREREQS (the rule's prerequisites) and MEMO_DIR; a command run
-        by hand, ``MEMO=0`` or ``make -B`` get none and always run.
+        by hand, ``MEMO=0`` or ``make -B`` get None and always run.
         """
         if "MEMO_PREREQS" not in os.environ or _forced():
             return None
@@ -148,14 +151,19 @@ class Memo:
               f"{len(self.rec['outputs'])} file(s) kept", flush=True)
 
     def start(self) -> None:
-        """Mark the start of the run (its outputs are the files written after it) and drop
-        the record, so that a failed or interrupted run leaves none."""
+        """Mark the start of the run and drop the record.
+
+        The run's outputs are the files written after this; a failed or interrupted run
+        leaves no record.
+        """
         self.started = len(_WRITTEN)
         self.path.unlink(missing_ok=True)
 
     def record(self) -> None:
-        """Record the prerequisites and the outputs (the files the run wrote) of a
-        successful run; a run that wrote none gets no record and always runs."""
+        """Record the prerequisites and the outputs (the files written) of a successful run.
+
+        A run that wrote none gets no record and always runs.
+        """
         outs = sorted(set(_WRITTEN[self.started:]))
         if outs:
             _write(self.path, {"args": self.args, "prereqs": self.prereqs,

@@ -244,7 +244,7 @@ def _solve(members: list[tuple[str, dict, float]], wp: dict, pz: dict,
 
 
 def _deviation(res: dict, rows: list[dict], name: str) -> None:
-    """The production K²'s relative deviation from the last (finest) of ``rows``."""
+    """Add the production K²'s relative deviation from the last (finest) of ``rows``."""
     if "production" in res:
         for key in ("K2_2_0", "K2_3_0"):
             k = rows[-1][key]

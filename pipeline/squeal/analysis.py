@@ -180,8 +180,10 @@ def _rate_and_peak_keys(ana: dict, unstable: list[dict]) -> dict:
 
 
 def _filters(model: Model, dg: Diag | None, resp: Response, stab: list[dict]) -> dict:
-    """The modal filter η(t) = w·x(t) of each unstable eigenvalue (w its left eigenvector),
-    keyed by its index in ``stab``; x = [x, u2] for the relaxed contact."""
+    """Return the modal filter η(t) = w·x(t) of each unstable eigenvalue, by index in ``stab``.
+
+    w is its left eigenvector; x = [x, u2] for the relaxed contact.
+    """
     idx = [i for i, e in enumerate(stab) if e["sigma_per_s"] > 0]
     if not idx:
         return {}
@@ -198,8 +200,10 @@ def _filters(model: Model, dg: Diag | None, resp: Response, stab: list[dict]) ->
 
 def _transient_rates(model: Model, stab: list[dict], q, eta: dict, t, t_lin: float,
                      fs: float) -> list[dict]:
-    """Per unstable eigenvalue: its modal-filter rate (``eta``: :func:`_filters`) and its
-    band-passed envelope rate."""
+    """Return, per unstable eigenvalue, its modal-filter rate and band-passed envelope rate.
+
+    ``eta``: the modal filters (:func:`_filters`).
+    """
     f_modes = model.wheel.f_hz
     rates = []
     for i, e in enumerate(stab):

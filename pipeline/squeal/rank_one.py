@@ -106,7 +106,7 @@ def _deflated(lam: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 
 def _without_nearest(z: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """A copy of the roots ``z`` less the one nearest each of ``poles`` (each removed once)."""
+    """Return a copy of the roots ``z`` less the one nearest each of ``poles`` (once each)."""
     left = np.ones(z.size, dtype=bool)
     for p in poles:
         d = np.where(left, np.abs(z - p), np.inf)
