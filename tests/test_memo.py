@@ -118,6 +118,22 @@ def test_a_result_read_by_several_commands_is_hashed_once(tmp_path, monkeypatch)
     assert len(calls) == 2
 
 
+def test_a_record_that_cannot_be_written_does_not_fail_the_command(tmp_path, monkeypatch,
+                                                                   capsys):
+    src, out = tmp_path / "in.toml", tmp_path / "out.json"
+    src.write_text("x")
+    _env(monkeypatch, tmp_path, src)
+    (tmp_path / "memo").write_text("a file where the records' folder should be")
+    args = ["s", "a", "--out", str(out)]
+    m = mm.Memo.from_env(args)
+    m.start()
+    with atomic_path(out) as tmp:
+        tmp.write_text("1")
+    m.record()  # no exception: the command succeeds, only its shortcut is lost
+    assert "could not write" in capsys.readouterr().err
+    assert mm.Memo.from_env(args).rec is None
+
+
 @pytest.mark.parametrize("env", [{"MEMO": "0"}, {"MAKEFLAGS": "B -j2 --jobserver-auth=3,4"},
                                  {"MAKEFLAGS": "Bk"}])
 def test_forced_runs_and_commands_run_by_hand_have_no_memo(tmp_path, monkeypatch, env):

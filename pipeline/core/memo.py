@@ -28,9 +28,11 @@ or ``make -B``, always run it; the Makefile runs the benchmarks with ``MEMO=0``
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -94,10 +96,20 @@ def _forced() -> bool:
 
 
 def _write(path: Path, rec) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write a record or a hash atomically.
+
+    One that cannot be written is a lost shortcut (the command runs next time), never a
+    failed command.
+    """
     tmp = path.with_name(f"{path.name}.{os.getpid()}.part")  # two commands may write one hash
-    tmp.write_text(json.dumps(rec))
-    tmp.replace(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(rec))
+        tmp.replace(path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        print(f"[memo] warning: could not write {path}: {exc}", file=sys.stderr, flush=True)
 
 
 @dataclass
@@ -157,7 +169,8 @@ class Memo:
         leaves no record.
         """
         self.started = len(_WRITTEN)
-        self.path.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):  # a record left behind still matches its files only
+            self.path.unlink(missing_ok=True)
 
     def record(self) -> None:
         """Record the prerequisites and the outputs (the files written) of a successful run.
