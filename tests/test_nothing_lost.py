@@ -155,8 +155,11 @@ def test_squeal_group_survives_bad_input_truncated_upstream_and_ctrl_c(tree):
     outs += [r / "squeal" / "summary.json"]
     curving = tree / "params" / "curving.toml"
 
-    def longer():  # a valid edit: a longer record, so that Ctrl-C lands mid-run
-        _edit(curving, "t_end_s = 0.8 ", "t_end_s = 6.0 ")
+    def longer():  # a valid edit: a record long enough that Ctrl-C lands mid-run on any host
+        # (10 s at 1000 steps per period: its time integration alone takes seconds, where the
+        # whole stage at 6 s and 20 steps took about 1.5 s, close to the interrupt's 1 s)
+        _edit(curving, "t_end_s = 0.8 ", "t_end_s = 10.0 ")
+        _edit(curving, "points_per_period = 20.0 ", "points_per_period = 1000.0 ")
 
     _trials(tree, str(r / "squeal" / "summary.json"), outs, "pipeline squeal run",
             lambda: _edit(curving, 'rail_model = "head_roll"', 'rail_model = "soft"'), longer,

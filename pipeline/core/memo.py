@@ -107,9 +107,10 @@ def _write(path: Path, rec) -> None:
         tmp.write_text(json.dumps(rec))
         tmp.replace(path)
     except OSError as exc:
+        print(f"[memo] warning: could not write {path}: {exc}", file=sys.stderr, flush=True)
+    finally:  # also on Ctrl-C: no partial file is left behind
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
-        print(f"[memo] warning: could not write {path}: {exc}", file=sys.stderr, flush=True)
 
 
 @dataclass
