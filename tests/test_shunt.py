@@ -79,3 +79,46 @@ def test_bad_shunt_values():
     with pytest.raises(ParameterError, match="variant"):
         shunt.RL_tuning(0.01, "vendor")
     assert shunt.admittance(np.inf)(100.0) == 0
+
+
+def test_reduced_receptance_of_one_mode_and_one_circuit_is_the_closed_form():
+    """Model (3) with one mode and one RL circuit: H = φ² × (S1), K² = θ²/(C ω_E²)."""
+    K2, zeta, phi = 0.02, 1e-3, 0.7
+    theta = np.sqrt(K2 * C_F) * W_E
+    R, L = shunt.RL_shunt(C_F, W_E, K2, "hvf")
+    w = G[::100] * W_E
+    H = shunt.reduced_receptance(w, np.array([W_E**2]), np.array([[theta]]), np.array([[C_F]]),
+                                 shunt.admittance(np.array([R]), np.array([L])),
+                                 np.array([phi]), np.array([phi]),
+                                 lambda x: np.array([2j * zeta * W_E * x]))
+    ref = phi**2 * shunt.single_mode_receptance(w, W_E, K2, lambda x: R + 1j * x * L, zeta, C_F)
+    assert np.max(np.abs(H / ref - 1)) < 1e-10
+
+
+def test_reduced_receptance_is_the_lu_solution_of_the_whole_system_even_on_a_resonance():
+    """Several modes and circuits, residuals included, against the (k + c) system solved whole.
+
+    The grid holds each undamped mode's own frequency, where the circuits' Schur
+    complement alone would lose the digits (the function solves those frequencies whole).
+    """
+    rng = np.random.default_rng(3)
+    k, c = 9, 4
+    om2 = (2 * np.pi * np.sort(rng.uniform(200.0, 2000.0, k))) ** 2
+    Theta = rng.standard_normal((k, c)) * 3e-5 * np.sqrt(om2)[:, None]
+    CS = np.diag(rng.uniform(5e-9, 8e-9, c)) + 1e-10
+    phi_in, phi_out, rho = rng.standard_normal(k), rng.standard_normal(k), rng.standard_normal(c)
+    Y = shunt.admittance(rng.uniform(1e3, 5e3, c), rng.uniform(1.0, 30.0, c))
+    w = np.concatenate([2 * np.pi * np.linspace(150.0, 2100.0, 301), np.sqrt(om2)])
+    for damping in (None, lambda x: 2j * 1e-3 * np.sqrt(om2) * x):
+        H = shunt.reduced_receptance(w, om2, Theta, CS, Y, phi_in, phi_out, damping, rho, 1e-9)
+        ref = []
+        for x in w:
+            A = np.zeros((k + c, k + c), dtype=complex)
+            A[:k, :k] = np.diag(om2 - x**2 + (0 if damping is None else damping(x)))
+            A[:k, k:], A[k:, :k] = -Theta, -Theta.T
+            A[k:, k:] = -CS - np.diag(Y(x) / (1j * x))
+            sol = np.linalg.solve(A, np.concatenate([phi_in, rho]))
+            ref.append(sol[:k] @ phi_out + sol[k:] @ rho + 1e-9)
+        ref = np.array(ref)
+        assert np.max(np.abs(H - ref) / np.abs(ref)) < 1e-9
+        assert np.all(np.isfinite(H))

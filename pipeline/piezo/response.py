@@ -47,7 +47,7 @@ class ReducedModel:
         self.zeta = zeta
 
     def _visc(self, w):
-        return np.diag(2j * self.zeta * self.om_s * w)
+        return 2j * self.zeta * self.om_s * w
 
     def receptance(self, w: np.ndarray, Y, damped: bool = True) -> np.ndarray:
         """Return H(ω) for admittances ``Y``; ``damped``: with eq 1's modal damping."""

@@ -157,6 +157,10 @@ def peak_damping(H: np.ndarray, H_static: float) -> float:
 #: systems of 60 unknowns are 15 MB)
 _BATCH = 256
 
+#: smallest |Ω_i² − ω² + d_i(ω)| / Ω_i² at which :func:`reduced_receptance` eliminates the
+#: modal coordinates; at a frequency nearer an undamped mode it solves the whole system
+_SAFE_DETUNING = 1e-6
+
 
 def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.ndarray,
                        CS: np.ndarray, Y, phi_in: np.ndarray, phi_out: np.ndarray,
@@ -168,9 +172,19 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
     (:func:`pipeline.piezo.fe.truncation_residuals`,
     point receptance: in = out) the model reads
 
-        (Ω² − ω² + D) q − Θ V = φ_in f,
+        D(ω) q − Θ V = φ_in f,     D = diag(Ω² − ω² + d(ω)),
         −Θᵀ q − (C_eff + Y/(jω)) V = ρ f,
         u_out = φ_outᵀ q + ρᵀ V + h_res f.
+
+    The modal block is diagonal, so q = D⁻¹ (φ_in f + Θ V) is eliminated and only the
+    circuits' Schur complement is solved at each ω,
+
+        (Θᵀ D⁻¹ Θ + C_eff + Y/(jω)) V = −(ρ + Θᵀ D⁻¹ φ_in) f:
+
+    (c × c instead of (k + c) × (k + c)). Where some |D_i| is below
+    :data:`_SAFE_DETUNING` Ω_i² (an undamped mode at its own frequency, where that
+    elimination loses the digits the coupling restores) the whole system is solved
+    by LU with partial pivoting instead.
 
     Parameters
     ----------
@@ -179,26 +193,50 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
     Theta, CS : (k, c) coupling and (c, c) capacitance (C_eff for a truncated basis)
     Y : callable ω ↦ (c,) shunt admittances 1/Z (S); 0 = open circuit
     phi_in, phi_out : (k,) modal amplitudes at the force and response dofs
-    damping : (k, k), callable ω ↦ (k, k), or None: the structural term added to
-        Ω² − ω² (e.g. 2jζΩω on the diagonal for viscous modal damping)
+    damping : (k,), callable ω ↦ (k,), or None: the modal structural term d(ω) added
+        to Ω² − ω² (e.g. 2jζΩω for viscous modal damping, eq 1)
     rho, h_res : the static residuals (None, 0: pure modal truncation)
     """
     k, c = Theta.shape
     omega = np.asarray(omega, dtype=float)
+    om2 = np.asarray(omega2_short, dtype=float)
     rho = np.zeros(c) if rho is None else np.asarray(rho, dtype=float)
-    rhs = np.concatenate([phi_in, rho]).astype(complex)
+    phi_in = np.asarray(phi_in, dtype=float)
     out = np.empty(omega.size, dtype=complex)
-    dk, dc = np.arange(k), k + np.arange(c)
-    for lo in range(0, omega.size, _BATCH):  # one batched LAPACK solve per block of ω
+    for lo in range(0, omega.size, _BATCH):
         w = omega[lo : lo + _BATCH]
-        A = np.zeros((w.size, k + c, k + c), dtype=complex)
-        A[:, dk, dk] = omega2_short - w[:, None] ** 2
+        D = np.broadcast_to(om2 - w[:, None] ** 2, (w.size, k)).astype(complex)
         if damping is not None:
-            A[:, :k, :k] += np.stack([damping(x) for x in w]) if callable(damping) else damping
-        A[:, :k, k:] = -Theta
-        A[:, k:, :k] = -Theta.T
-        A[:, k:, k:] = -CS
-        A[:, dc, dc] -= np.stack([np.asarray(Y(x), dtype=complex) for x in w]) / (1j * w[:, None])
-        x = np.linalg.solve(A, np.broadcast_to(rhs, (w.size, k + c))[..., None])[..., 0]
-        out[lo : lo + _BATCH] = x[:, :k] @ phi_out + x[:, k:] @ rho + h_res
+            D = D + (np.stack([np.asarray(damping(x), dtype=complex) for x in w])
+                     if callable(damping) else np.asarray(damping, dtype=complex))
+        Yj = np.stack([np.asarray(Y(x), dtype=complex) for x in w]) / (1j * w[:, None])
+        safe = np.all(np.abs(D) >= _SAFE_DETUNING * np.abs(om2), axis=1)
+        blk = np.empty(w.size, dtype=complex)
+        if np.any(safe):
+            Di = 1.0 / D[safe]
+            TD = Theta.T[None, :, :] * Di[:, None, :]           # Θᵀ D⁻¹, (p, c, k)
+            S = TD @ Theta + CS
+            S[:, np.arange(c), np.arange(c)] += Yj[safe]
+            V = np.linalg.solve(S, -(rho + TD @ phi_in)[..., None])[..., 0]
+            q = Di * (phi_in + V @ Theta.T)
+            blk[safe] = q @ phi_out + V @ rho + h_res
+        if not np.all(safe):
+            blk[~safe] = _receptance_lu(D[~safe], Yj[~safe], Theta, CS, phi_in, phi_out,
+                                        rho, h_res)
+        out[lo : lo + _BATCH] = blk
     return out
+
+
+def _receptance_lu(D, Yj, Theta, CS, phi_in, phi_out, rho, h_res) -> np.ndarray:
+    """:func:`reduced_receptance` by LU of the whole (k + c) system at each row of ``D``."""
+    k, c = Theta.shape
+    dk, dc = np.arange(k), k + np.arange(c)
+    A = np.zeros((D.shape[0], k + c, k + c), dtype=complex)
+    A[:, dk, dk] = D
+    A[:, :k, k:] = -Theta
+    A[:, k:, :k] = -Theta.T
+    A[:, k:, k:] = -CS
+    A[:, dc, dc] -= Yj
+    rhs = np.concatenate([phi_in, rho]).astype(complex)
+    x = np.linalg.solve(A, np.broadcast_to(rhs, (D.shape[0], k + c))[..., None])[..., 0]
+    return x[:, :k] @ phi_out + x[:, k:] @ rho + h_res

@@ -122,7 +122,7 @@ def paper_method_damping(coupling: dict[str, np.ndarray], R_ohm: np.ndarray, L_H
     fc = float(np.mean(f[twins]))
     w = 2 * np.pi * np.linspace((1 - band) * fc, (1 + band) * fc, n_freq)
     H = reduced_receptance(w, lam, np.asarray(coupling["Theta"], float), C, Y, phi, phi,
-                           lambda wk: np.diag(2j * zeta * om * wk))
+                           lambda wk: 2j * zeta * om * wk)
     H_static = phi[j] ** 2 / lam[j]
     return float(1.0 / (2.0 * np.max(np.abs(H / H_static))) - zeta[j])
 
