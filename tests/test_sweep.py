@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pipeline.core.errors import ParameterError
-from pipeline.core.io import provenance, read_json, write_json, write_npz
+from pipeline.core.io import provenance, read_json, read_npz, write_json, write_npz
 from pipeline.squeal import fig23_detuning, sweep
 from pipeline.squeal.sweep_table import csv_text
 
@@ -97,6 +97,36 @@ def test_detuning_the_inductance_costs_damping(case):
     assert z[1.0] > z[0.95] and z[1.0] > z[1.05]
     assert 0.5 * np.sqrt(K2) / 2 < z[1.0] < 1.5 * np.sqrt(K2) / 2
     assert r[0.95]["zeta_least_2_0"] > r[1.05]["zeta_least_2_0"]
+
+
+def test_a_detuning_wheel_is_measured_once_for_both_operating_cases_and_only_for_its_inputs(
+        case, tmp_path):
+    """The wheel + circuits of a detuning point, and its wheel-only metrics, do not depend on
+    the operating case: a process that runs the study for both cases builds each wheel once.
+    Another coupling file is another wheel, and what the cache returns is what a fresh
+    process computes."""
+    task = {"index": 0, "study": "detuning", "scenario": "rl", "detune_L": 1.0}
+    wheel_only = ("zeta_least_2_0", "zeta_eq_2_0")
+    sweep._WHEELS.clear()
+    printed = sweep.evaluate(_ctx(case), task)
+    ctx_paper = sweep.context(case / "modes.npz", None, CURVING,
+                              [case / "base.json", case / "rl.json"], case / "coupling.npz",
+                              case_path=ROOT / "params" / "paper_case.toml")
+    paper = sweep.evaluate(ctx_paper, task)
+    assert len(sweep._WHEELS) == 1
+    assert all(paper[k] == printed[k] for k in wheel_only)
+    assert paper["sigma_max_per_s"] != printed["sigma_max_per_s"]  # the case still matters
+    arr, prov = read_npz(case / "coupling.npz")
+    stronger = {k: np.asarray(arr[k]) for k in arr}
+    stronger["Theta"] = 1.2 * stronger["Theta"]
+    write_npz(tmp_path / "coupling.npz", stronger, prov)
+    other = sweep.evaluate(sweep.context(case / "modes.npz", None, CURVING,
+                                         [case / "base.json", case / "rl.json"],
+                                         tmp_path / "coupling.npz"), task)
+    assert len(sweep._WHEELS) == 2
+    assert other["zeta_eq_2_0"] > printed["zeta_eq_2_0"]  # more coupling, more damping
+    sweep._WHEELS.clear()
+    assert sweep.evaluate(ctx_paper, task) == paper
 
 
 def test_outputs_csv_json_and_figure(case, tmp_path):

@@ -35,7 +35,9 @@ Execution: the client reads the inputs once into a plain dict of arrays (the
 points; so a remote cluster needs no access to the files. ``--scheduler
 tcp://host:port`` uses an existing cluster, the default a ``LocalCluster``,
 ``--serial`` no Dask at all. Results are sorted by point index, so the table is
-the same whichever way it was computed. Outputs: a tidy CSV (one row per point
+the same whichever way it was computed. A detuning point's wheel + circuits and its
+wheel-only metrics do not depend on the operating case, so a process that runs the
+study for both cases (``--then``) builds and measures each of them once. Outputs: a tidy CSV (one row per point
 and metric, pipeline.squeal.sweep_table), a JSON beside it (provenance and the
 CSV's SHA-256). Figs 22 and 23 are separate actions that read the CSV
 (pipeline.squeal.fig22_creepage_speed, pipeline.squeal.fig23_detuning).
@@ -94,6 +96,9 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
         "track": None, "coupling": None, "free_wheel": None, "scenarios": {},
         "inputs": [str(modes_path), str(curving_path)]
         + ([str(case_path)] if case_path is not None else []),
+        # what the wheel + circuits of a detuning point depend on (not the operating case)
+        "wheel_key": (str(modes_path), str(coupling_path), str(free_wheel_path),
+                      tuple(str(x) for x in scenario_jsons), float(p["simulation.f_max_hz"])),
     }
     if track_path is not None:
         arr, _ = read_npz(track_path)
@@ -173,6 +178,32 @@ def _coupled(ctx: dict, scenario: str, detune_L: float):
                           free_wheel=ctx.get("free_wheel"))
 
 
+#: the detuning points' wheel + circuits and their wheel-only metrics, by
+#: (``ctx["wheel_key"]``, scenario, L factor): a process that runs the detuning study for
+#: both operating cases (``--then``) builds and measures each wheel once
+_WHEELS: dict[tuple, tuple] = {}
+
+
+def _detuned_wheel(ctx: dict, scenario: str, detune_L: float) -> tuple:
+    """Return (wheel + circuits, short-circuit frequencies, wheel-only metrics) of a point."""
+    key = (ctx["wheel_key"], scenario, float(detune_L))
+    if key not in _WHEELS:
+        b, f = _coupled(ctx, scenario, detune_L)
+        m, metrics = ctx["modes"], {}
+        for lab in ("2_0", "3_0"):
+            mm, nn = (int(x) for x in lab.split("_"))
+            hit = np.flatnonzero((m["m_nd"] == mm) & (m["n_nc"] == nn)
+                                 & (np.asarray(m["family"]).astype(str) == "axial"))
+            if hit.size:
+                i = int(hit[0])
+                metrics[f"zeta_least_{lab}"] = cs.least_damping(b, f, i)
+                zeta = np.asarray(m["zeta"], float)
+                metrics[f"zeta_eq_{lab}"] = cs.zeta_eq_frf(f, zeta, b.Theta, b.CS_F, b.R_ohm,
+                                                           b.L_H, i)
+        _WHEELS[key] = (b, f, metrics)
+    return _WHEELS[key]
+
+
 def evaluate(ctx: dict, task: dict) -> dict:
     """Metrics of one sweep point (pure: the same task gives the same numbers)."""
     study, s = task["study"], task["scenario"]
@@ -180,21 +211,12 @@ def evaluate(ctx: dict, task: dict) -> dict:
     if study == "curving":
         out = _stability_metrics(_model(ctx, s, task["gamma2"], task["speed_m_s"]))
     elif study == "detuning":
-        b, f = _coupled(ctx, s, task["detune_L"])
+        b, f, wheel_metrics = _detuned_wheel(ctx, s, task["detune_L"])
         ss = {"A": b.A, "B": b.B, "C_disp": b.C_disp, "C_vel": b.C_vel, "A_qdd": b.A_qdd,
               "B_qdd": b.B_qdd, "f_hz": f}
         out = _stability_metrics(_model(ctx, s, p["curving.lateral_creepage"],
                                         p["curving.speed_m_s"], ss))
-        m = ctx["modes"]
-        for lab in ("2_0", "3_0"):
-            mm, nn = (int(x) for x in lab.split("_"))
-            hit = np.flatnonzero((m["m_nd"] == mm) & (m["n_nc"] == nn)
-                                 & (np.asarray(m["family"]).astype(str) == "axial"))
-            if hit.size:
-                i = int(hit[0])
-                out[f"zeta_least_{lab}"] = cs.least_damping(b, f, i)
-                zeta = np.asarray(m["zeta"], float)
-                out[f"zeta_eq_{lab}"] = cs.zeta_eq_frf(f, zeta, b.Theta, b.CS_F, b.R_ohm, b.L_H, i)
+        out.update(wheel_metrics)
     else:
         raise ParameterError(f"sweep: unknown study {study!r} (curving | detuning)")
     return {"index": task["index"], **{k: v for k, v in task.items() if k != "index"}, **out}
