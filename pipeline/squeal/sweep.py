@@ -37,9 +37,9 @@ tcp://host:port`` uses an existing cluster, the default a ``LocalCluster``,
 ``--serial`` no Dask at all. Results are sorted by point index, so the table is
 the same whichever way it was computed. A detuning point's wheel + circuits and its
 wheel-only metrics do not depend on the operating case, so a process that runs the
-study for both cases (``--then``) builds and measures each of them once. Outputs: a tidy CSV (one row per point
-and metric, pipeline.squeal.sweep_table), a JSON beside it (provenance and the
-CSV's SHA-256). Figs 22 and 23 are separate actions that read the CSV
+study for both cases (``--then``) builds and measures each of them once. Outputs: a
+tidy CSV (one row per point and metric, pipeline.squeal.sweep_table), a JSON beside it
+(provenance and the CSV's SHA-256). Figs 22 and 23 are separate actions that read the CSV
 (pipeline.squeal.fig22_creepage_speed, pipeline.squeal.fig23_detuning).
 """
 
