@@ -282,21 +282,44 @@ def test_rank_one_roots_are_lapacks_along_a_slope_sweep():
     assert _declines_along(A, B, C, js) <= 3  # it is the fast path, not the exception
 
 
-def test_rank_one_deflates_the_states_the_contact_does_not_reach():
-    """Six states that neither input reaches (a decoupled block, as the circuits of the coupled
-    wheel that the contact does not excite): their roots stay on their poles, are deflated, and
-    the sweep stays on the fast path, every root within 1e-10 of LAPACK's."""
+def _system_with_unreached_states():
+    """:func:`_random_system` and a decoupled block of six states that the outputs see but
+    neither input reaches."""
     A1, B1, C1 = _random_system()
     rng = np.random.default_rng(11)
     A2 = rng.normal(size=(6, 6)) - 5.0 * np.eye(6)
     A = np.block([[A1, np.zeros((40, 6))], [np.zeros((6, 40)), A2]])
-    B = np.vstack([B1, np.zeros((6, 2))])
-    C = np.hstack([C1, rng.normal(size=(2, 6))])
+    return A, np.vstack([B1, np.zeros((6, 2))]), np.hstack([C1, rng.normal(size=(2, 6))])
+
+
+def test_rank_one_deflates_the_states_the_contact_does_not_reach():
+    """Six states that neither input reaches (a decoupled block, as the circuits of the coupled
+    wheel that the contact does not excite): their roots stay on their poles, are deflated, and
+    the sweep stays on the fast path, every root within 1e-10 of LAPACK's."""
+    A, B, C = _system_with_unreached_states()
     k_h = 3.0
     js = [np.array([[c, 0.4 * k_h], [0.0, k_h]]) for c in np.linspace(-6, 6, 41)]
     # the fast path stays the rule (without deflation it declined on 25 of these 41 points; the
     # few declines left are where two of the reached roots nearly meet, as in the sweep above)
     assert _declines_along(A, B, C, js) <= len(js) // 10
+
+
+def test_rank_one_vectors_are_eigenvectors_of_every_root_the_deflated_ones_included():
+    """The secular equation's eigenvectors V (z − Λ)⁻¹ u, and those of the roots left on their
+    poles (six states the contact sees but does not reach: not the poles' own vectors), each
+    satisfy (A + B J C) x = z x to 1e-10; a row subset is those rows of the whole vectors."""
+    A, B, C = _system_with_unreached_states()
+    k_h = 3.0
+    track = rank_one.RankOne.of(A, B, C, np.array([[-1.0, 0.4 * k_h], [0.0, k_h]]))
+    J = np.array([[2.5, 0.4 * k_h], [0.0, k_h]])
+    z = track.roots(J)
+    assert z is not None
+    assert np.count_nonzero(np.isin(z, track.lam)) >= 6   # the deflated roots sit on poles
+    X = track.vectors(z, J)
+    M = A + B @ J @ C
+    res = np.linalg.norm(M @ X - X * z, axis=0) / (np.linalg.norm(M, 2) * np.linalg.norm(X, axis=0))
+    assert res.max() < 1e-10
+    assert np.abs(track.vectors(z, J, slice(0, 10)) - X[:10]).max() <= 1e-13 * np.abs(X).max()
 
 
 def test_rank_one_declines_a_jacobian_of_another_form_and_an_iteration_it_cannot_trust(

@@ -71,6 +71,28 @@ def test_serial_and_local_cluster_give_identical_tables(case):
     assert all(np.isfinite(r["sigma_max_per_s"]) for r in serial)
 
 
+def test_curving_points_from_the_secular_equation_are_lapacks(case, monkeypatch):
+    """A curving point's roots, labels and fastest eigenvector come from the rank-one solver
+    (pipeline.squeal.rank_one), started at the params' own creepage and speed; every metric
+    equals the LAPACK decomposition's (the same keys, numbers to 1e-9), whichever points
+    were evaluated before."""
+    ctx = _ctx(case)
+    pts = sweep.grid("curving", ["base", "rl"], gamma2=[2e-3, 5e-3, 1e-2], speed_m_s=[5.0, 20.0])
+    sweep._RANK_ONE.clear()
+    with monkeypatch.context() as m:   # the fast path, not LAPACK's decomposition
+        m.setattr(sweep, "stability", lambda *a, **k: pytest.fail("LAPACK path taken"))
+        fast = [sweep.evaluate(ctx, t) for t in pts]
+        backwards = [sweep.evaluate(ctx, t) for t in reversed(pts)][::-1]
+    assert len(sweep._RANK_ONE) == 2   # one solver per system (scenario)
+    assert backwards == fast
+    for t, f in zip(pts, fast, strict=True):
+        ref = sweep._stability_metrics(sweep._model(ctx, t["scenario"], t["gamma2"],
+                                                    t["speed_m_s"]))
+        assert set(ref) <= set(f) and ref["n_unstable"] == f["n_unstable"]
+        for k, x in ref.items():
+            assert f[k] == pytest.approx(x, rel=1e-9, abs=1e-9), (k, t)
+
+
 def test_added_damping_shifts_the_mode_by_zeta_omega(case):
     """Paper's method: ζ + Δζ on (2,0) moves its eigenvalue by Δζ ω (an isolated mode's
     σ = −ζ ω); the contact couples the modes, so 10 % is allowed."""

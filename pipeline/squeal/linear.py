@@ -44,15 +44,14 @@ def stability(model: Model, tau_s: float = 0.0, left: bool = True) -> list[dict]
         Acl = rs.A + rs.B @ contact_jacobian(model) @ rs.C[:2]
     lam, V = np.linalg.eig(Acl)
     Vinv = np.linalg.inv(V) if left else None
-    n = model.wheel.n
-    w = model.wheel.omega
+    E = wheel_energy(model, V)
     out = []
     for j in np.argsort(-lam.real):
         L = lam[j]
         if L.imag < 0:
             continue
         v = V[:, j]
-        e = np.abs(v[:n]) ** 2 + (w * np.abs(v[n : 2 * n])) ** 2
+        e = E[:, j]
         r = int(np.argmax(e))
         out.append(
             {
@@ -69,6 +68,15 @@ def stability(model: Model, tau_s: float = 0.0, left: bool = True) -> list[dict]
     return out
 
 
+def wheel_energy(model: Model, vectors: np.ndarray) -> np.ndarray:
+    """Energy ω²|q|² + |q̇|² of each wheel mode in each eigenvector (columns): (n, k).
+
+    The label of a root is the wheel mode of the largest share (:func:`stability`).
+    """
+    n, w = model.wheel.n, model.wheel.omega
+    return np.abs(vectors[:n]) ** 2 + (w[:, None] * np.abs(vectors[n : 2 * n])) ** 2
+
+
 def relaxed_stability(model: Model, tau_s: float) -> list[tuple[str, float, float]]:
     """Unstable roots (mode, f_hz, sigma_per_s) with a creep-force lag τ u̇2 = −u2 + δu2.
 
@@ -83,13 +91,12 @@ def relaxed_stability(model: Model, tau_s: float) -> list[tuple[str, float, floa
     else:
         M = relaxed_matrix(model, tau_s)
     lam, vec = np.linalg.eig(M)
-    nw, w = model.wheel.n, model.wheel.omega
+    E = wheel_energy(model, vec)
     out = []
     for j in np.argsort(-lam.real):
         if lam[j].real <= 0 or lam[j].imag < 0:
             continue
-        e = np.abs(vec[:nw, j]) ** 2 + (w * np.abs(vec[nw : 2 * nw, j])) ** 2
-        lab = model.wheel.labels[int(np.argmax(e))]
+        lab = model.wheel.labels[int(np.argmax(E[:, j]))]
         out.append((lab, float(lam[j].imag / (2 * np.pi)), float(lam[j].real)))
     return out
 

@@ -61,6 +61,7 @@ class RankOne:
     Vc: np.ndarray    # (2, n) (c0, c1) V
     k_h: float        # the fixed J[1, 1] that A' contains
     last: np.ndarray  # (n,) starting roots of the next call
+    V: np.ndarray     # (n, n) eigenvectors of A' (columns)
 
     @classmethod
     def of(cls, A: np.ndarray, B: np.ndarray, C: np.ndarray, J0: np.ndarray) -> RankOne:
@@ -69,7 +70,7 @@ class RankOne:
         lam, V = np.linalg.eig(A + k_h * np.outer(B[:, 1], C[1]))
         u = np.linalg.solve(V, B[:, 0].astype(complex))
         start = np.linalg.eigvals(A + B @ J0 @ C)
-        return cls(lam, u, C @ V, k_h, start)
+        return cls(lam, u, C @ V, k_h, start, V)
 
     def roots(self, J: np.ndarray) -> np.ndarray | None:
         """Eigenvalues of A + B J C (module card), or None where the iteration is not trusted.
@@ -90,6 +91,27 @@ class RankOne:
             return None
         self.last = z
         return z
+
+    def vectors(self, z: np.ndarray, J: np.ndarray, rows=slice(None)) -> np.ndarray:
+        """Right eigenvectors of A + B J C at its roots ``z`` (columns, unnormalised, ``rows``).
+
+        In the diagonal basis, (z − Λ) y = u (wᵀ y) gives y = (z − Λ)⁻¹ u, and the
+        eigenvector is V y. A root on a pole λ_i (a deflated state) has y_i = 1 and,
+        from the other rows, y_k = u_k s/(λ_i − λ_k) with s = wᵀ y =
+        w_i/(1 − Σ_{k≠i} u_k w_k/(λ_i − λ_k)) (exact where u_i = 0, e_i where w_i = 0).
+        """
+        z = np.asarray(z, dtype=complex)
+        w = J[0, 0] * self.Vc[0] + J[0, 1] * self.Vc[1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            Y = self.u[:, None] / (z[None, :] - self.lam[:, None])
+        for j in np.flatnonzero(~np.all(np.isfinite(Y), axis=0)):
+            i = int(np.argmin(np.abs(z[j] - self.lam)))
+            d = self.lam[i] - self.lam
+            d[i] = np.inf
+            s = w[i] / (1.0 - np.sum(self.u * w / d))
+            Y[:, j] = self.u * s / d
+            Y[i, j] = 1.0
+        return self.V[rows] @ Y
 
     def restart(self, roots: np.ndarray) -> None:
         """Start the next call from ``roots`` (LAPACK's, where :meth:`roots` declined)."""

@@ -95,7 +95,7 @@ from pipeline.squeal.inputs import (
     parse_added_damping,
     with_contact_point,
 )
-from pipeline.squeal.linear import rail_mobility
+from pipeline.squeal.linear import rail_mobility, wheel_energy
 from pipeline.squeal.model import Model, RealSystem, Track, contact_jacobian, real_system
 from pipeline.squeal.rank_one import RankOne
 
@@ -230,13 +230,12 @@ def fastest_root(model: Model, rs: RealSystem, J: np.ndarray, reached: Reached |
     i = osc[np.argmax(lam[osc].real)]
     L = lam[i]
     if reached is not None and i < n_block:
-        v = reached.to_full @ _inverse_iteration(Ar, L)
+        v = reached.to_full @ inverse_iteration(Ar, L)
         v /= np.linalg.norm(v)
     else:
-        v = _inverse_iteration(Acl, L)
+        v = inverse_iteration(Acl, L)
     osc = lam[osc]
-    n, w = model.wheel.n, model.wheel.omega
-    e = np.abs(v[:n]) ** 2 + (w * np.abs(v[n : 2 * n])) ** 2
+    e = wheel_energy(model, v[:, None])[:, 0]
     return {
         "sigma_max_per_s": float(L.real),
         "f_fastest_hz": float(L.imag / (2 * np.pi)),
@@ -259,7 +258,7 @@ def _eigenvalues(M: np.ndarray, J: np.ndarray, track: RankOne | None) -> np.ndar
     return lam
 
 
-def _inverse_iteration(M: np.ndarray, L: complex) -> np.ndarray:
+def inverse_iteration(M: np.ndarray, L: complex) -> np.ndarray:
     """Return the unit eigenvector of M at its eigenvalue L (two shifted steps, one LU)."""
     lu = lu_factor(M - (L + 1e-9 * abs(L)) * np.eye(M.shape[0]), check_finite=False)
     v = lu_solve(lu, np.ones(M.shape[0], complex), check_finite=False)

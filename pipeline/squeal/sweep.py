@@ -8,7 +8,12 @@ linearised about the steady curving state, whose complex eigenvalues λ give the
 growth rate σ = Re λ (1/s) and frequency Im λ/2π (Hz) of each mode. A point
 *squeals* when an oscillatory eigenvalue of the coupled system has σ > 0 (the
 transient's early exponential growth; pipeline.squeal.analysis checks the two
-agree).
+agree). The points of one curving scenario share the system and differ only in the
+contact's lateral row of the Jacobian, so their roots are those of a rank-one update
+of one diagonalised matrix (pipeline.squeal.rank_one, as the regime map finds
+them), each root labelled from its eigenvector of that update, the fastest root's
+vector from inverse iteration; LAPACK solves a point where that iteration declines,
+and every detuning point (each has its own wheel).
 
 Studies
 -------
@@ -46,8 +51,10 @@ tidy CSV (one row per point and metric, pipeline.squeal.sweep_table), a JSON bes
 from __future__ import annotations
 
 import argparse
+import hashlib
 import itertools
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -70,8 +77,9 @@ from pipeline.squeal.inputs import (
     operating_point,
     with_contact_point,
 )
-from pipeline.squeal.linear import stability
-from pipeline.squeal.model import Model, Track, real_system
+from pipeline.squeal.linear import stability, wheel_energy
+from pipeline.squeal.model import Model, Track, contact_jacobian, real_system
+from pipeline.squeal.rank_one import RankOne
 from pipeline.squeal.sweep_table import write_outputs
 
 MODE_KEYS = ("f_hz", "zeta", "m_nd", "n_nc", "family", "phi_contact")
@@ -93,6 +101,8 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
         "params": p,
         "creep_factor": opmod.creep_factor(as_printed_contact(p),
                                            contact_from_params(p)),
+        # the contact at the params' own creepage and speed: the curving study's reference
+        "nominal_contact": None,
         "track": None, "coupling": None, "free_wheel": None, "scenarios": {},
         "inputs": [str(modes_path), str(curving_path)]
         + ([str(case_path)] if case_path is not None else []),
@@ -100,6 +110,7 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
         "wheel_key": (str(modes_path), str(coupling_path), str(free_wheel_path),
                       tuple(str(x) for x in scenario_jsons), float(p["simulation.f_max_hz"])),
     }
+    ctx["nominal_contact"] = opmod.with_creep_factor(as_printed_contact(p), ctx["creep_factor"])
     if track_path is not None:
         arr, _ = read_npz(track_path)
         ctx["track"] = {k: np.asarray(arr[k]) for k in arr}
@@ -145,23 +156,72 @@ def _model(ctx: dict, scenario: str, gamma2: float, speed: float, wheel_ss: dict
 REGIME_CODE = {"stable": 0.0, "wheel": 1.0, "rail": 2.0}
 
 
-def _stability_metrics(model) -> dict[str, float]:
-    eig = stability(model, left=False)
-    # the oscillatory roots (above 1 Hz, as pipeline.squeal.regimes.fastest_root takes them)
-    wheel = [e for e in eig if e["f_hz"] > 1.0]
-    top = max(wheel, key=lambda e: e["sigma_per_s"]) if wheel else None
-    unstable = [e for e in wheel if e["sigma_per_s"] > 0]
-    out = {"sigma_max_per_s": top["sigma_per_s"] if top else float("nan"),
-           "f_squeal_hz": top["f_hz"] if top else float("nan"),
+#: the curving study's rank-one eigenvalue solvers (pipeline.squeal.rank_one) with the roots
+#: they start from, by the content of the system (A, B, C) and of the reference Jacobian
+#: (the contact's at the params' own creepage and speed): every point of a system starts
+#: from those same roots, so its numbers do not depend on which points this process
+#: evaluated before (serial and Dask tables agree bit for bit)
+_RANK_ONE: dict[bytes, tuple[RankOne, np.ndarray]] = {}
+
+
+def _rank_one(ctx: dict, model: Model) -> tuple[RankOne, np.ndarray]:
+    """Return the rank-one solver of ``model``'s system and its start (built on first use)."""
+    rs = real_system(model)
+    J0 = contact_jacobian(replace(model, contact=ctx["nominal_contact"]))
+    key = hashlib.blake2b(b"".join(np.ascontiguousarray(x).tobytes()
+                                   for x in (rs.A, rs.B, rs.C, J0)), digest_size=20).digest()
+    if key not in _RANK_ONE:
+        solver = RankOne.of(rs.A, rs.B, rs.C[:2], J0)
+        _RANK_ONE[key] = (solver, solver.last.copy())
+    return _RANK_ONE[key]
+
+
+def _roots(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None) -> tuple:
+    """Return [(σ (1/s), f (Hz), label)] of the roots above 1 Hz by falling σ, the first's vector.
+
+    The oscillatory roots above 1 Hz, as pipeline.squeal.regimes.fastest_root takes them,
+    each labelled by the wheel mode of the largest energy share in its eigenvector
+    (pipeline.squeal.linear.wheel_energy). With ``rank_one`` (:func:`_rank_one`) the roots
+    and the eigenvectors come from the secular equation (pipeline.squeal.rank_one) and the
+    fastest root's vector from inverse iteration, as the regime map takes it; where that
+    solver declines, and without it, from LAPACK (pipeline.squeal.linear.stability).
+    """
+    if rank_one is not None:
+        solver, start = rank_one
+        J = contact_jacobian(model)
+        solver.restart(start)
+        z = solver.roots(J)
+        if z is not None:
+            z = z[z.imag > 2 * np.pi * 1.0]
+            if z.size == 0:
+                return [], None
+            z = z[np.argsort(-z.real, kind="stable")]
+            vectors = solver.vectors(z, J, slice(0, 2 * model.wheel.n))
+            lab = np.argmax(wheel_energy(model, vectors), axis=0)
+            rs = real_system(model)
+            v = regimes.inverse_iteration(rs.A + rs.B @ J @ rs.C[:2], z[0])
+            return [(float(x.real), float(x.imag / (2 * np.pi)), model.wheel.labels[r])
+                    for x, r in zip(z, lab, strict=True)], v
+    eig = [e for e in stability(model, left=False) if e["f_hz"] > 1.0]  # by decreasing σ
+    return ([(e["sigma_per_s"], e["f_hz"], e["mode"]) for e in eig],
+            eig[0]["_right"] if eig else None)
+
+
+def _stability_metrics(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None
+                       ) -> dict[str, float]:
+    """Metrics of the linearised squeal system of ``model`` (module card; :func:`_roots`)."""
+    roots, v = _roots(model, rank_one)
+    top = roots[0] if roots else None   # the roots come by decreasing growth rate
+    unstable = [r for r in roots if r[0] > 0]
+    out = {"sigma_max_per_s": top[0] if top else float("nan"),
+           "f_squeal_hz": top[1] if top else float("nan"),
            "n_unstable": float(len(unstable)), "squeal": float(bool(unstable))}
     # who leads the fastest root: its eigenvector's rail/wheel lateral velocity ratio
-    # (the eigenvector of the decomposition above; the regime map's inverse iteration gives
-    # the same vector, to rounding)
-    out["vr_over_vw"] = (regimes.rail_over_wheel(real_system(model), top["_right"]) if top
+    out["vr_over_vw"] = (regimes.rail_over_wheel(real_system(model), v) if top
                          else float("nan"))
     out["regime_code"] = (REGIME_CODE[regimes.regime(out)] if top else float("nan"))
     for lab in ("0_0", "2_0", "3_0"):   # the paper's squealing modes (§4.1)
-        own = [e["sigma_per_s"] for e in wheel if e["mode"] == lab]
+        own = [r[0] for r in roots if r[2] == lab]
         if own:
             out[f"sigma_per_s_{lab}"] = max(own)
     return out
@@ -209,7 +269,8 @@ def evaluate(ctx: dict, task: dict) -> dict:
     study, s = task["study"], task["scenario"]
     p = ctx["params"]
     if study == "curving":
-        out = _stability_metrics(_model(ctx, s, task["gamma2"], task["speed_m_s"]))
+        model = _model(ctx, s, task["gamma2"], task["speed_m_s"])
+        out = _stability_metrics(model, _rank_one(ctx, model))
     elif study == "detuning":
         b, f, wheel_metrics = _detuned_wheel(ctx, s, task["detune_L"])
         ss = {"A": b.A, "B": b.B, "C_disp": b.C_disp, "C_vel": b.C_vel, "A_qdd": b.A_qdd,
