@@ -1,12 +1,15 @@
 """Compare two results trees number by number: ``python -m pipeline.core.compare REF NEW``.
 
-Every JSON file (every numeric leaf, except provenance, timings and memory) and
-every NPZ file (every numeric array) under REF is compared with the file of the
-same relative path under NEW. Two numbers agree when |a - b| <= rtol * scale,
-where scale is max(|a|, |b|) for a JSON number and the largest magnitude of the
-reference array for an NPZ array (so entries that are zero up to round-off are
-judged on the array's own scale). Strings, labels and booleans must be equal; keys
-and arrays only in NEW are additions and are not reported.
+Every JSON file (every numeric leaf, except provenance, timings and memory), every
+NPZ file (every numeric array) and every CSV table (every cell) under REF is
+compared with the file of the same relative path under NEW. Two numbers agree when
+|a - b| <= rtol * scale, where scale is max(|a|, |b|) for a JSON number or a CSV
+cell and the largest magnitude of the reference array for an NPZ array (so entries
+that are zero up to round-off are judged on the array's own scale). Strings, labels
+and booleans must be equal; keys and arrays only in NEW are additions and are not
+reported. A CSV's checksum in its JSON record is not compared (its cells are), nor
+are ``bench/`` (machine timings) and ``.make/`` (make's bookkeeping: the dependency
+lists and the memo of unchanged inputs, pipeline.core.memo).
 Prints one line per disagreement and a count; exit code 1 if any.
 
 Used to show that a refactoring leaves every result unchanged.
@@ -15,6 +18,7 @@ Used to show that a refactoring leaves every result unchanged.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import math
 import re
@@ -25,7 +29,9 @@ import numpy as np
 
 # provenance, and the checksum of an NPZ payload (its arrays are compared one by one, and
 # an added array changes the checksum without changing any existing one)
-SKIP_KEYS = ("_provenance", "__provenance__", "__payload_sha256__")
+SKIP_KEYS = ("_provenance", "__provenance__", "__payload_sha256__", "csv_sha256")
+# folders of a results tree that hold no results
+SKIP_DIRS = ("bench", ".make")
 # keys that measure the machine, not the physics
 SKIP_KEY_PARTS = ("timings", "wall_s", "wall", "peak_rss", "rss_gb", "load_average", "elapsed",
                   "cpu_s", "seconds", "timestamp", "created")
@@ -92,12 +98,35 @@ def compare_npz(pa: Path, pb: Path, rtol: float, where: str, out: list[str]) -> 
         return n
 
 
+def compare_csv(pa: Path, pb: Path, rtol: float, where: str, out: list[str]) -> int:
+    """Compare two CSV tables cell by cell (numbers to ``rtol``); return the cells compared."""
+    with pa.open(newline="") as fa, pb.open(newline="") as fb:
+        A, B = list(csv.reader(fa)), list(csv.reader(fb))
+    if len(A) != len(B) or (A and A[0] != B[0]):
+        out.append(f"{where}: {len(A)} rows vs {len(B)}, or another header")
+        return 1
+    n = 0
+    for i, (ra, rb) in enumerate(zip(A[1:], B[1:], strict=True), start=1):
+        if len(ra) != len(rb):
+            out.append(f"{where}:{i}: {len(ra)} cells vs {len(rb)}")
+            continue
+        for name, x, y in zip(A[0], ra, rb, strict=True):
+            try:
+                val = (float(x), float(y))
+            except ValueError:
+                val = None
+            n += compare_json(val[0] if val else x, val[1] if val else y, rtol,
+                              f"{where}:{i}:{name}", out)
+    return n
+
+
 def compare_trees(ref: Path, new: Path, rtol: float) -> tuple[int, int, list[str]]:
     """Return (files compared, values compared, disagreements) of two results trees."""
     out: list[str] = []
     files = values = 0
     for pa in sorted(ref.rglob("*")):
-        if pa.suffix not in (".json", ".npz") or "bench" in pa.relative_to(ref).parts:
+        if (pa.suffix not in (".json", ".npz", ".csv")
+                or any(d in pa.relative_to(ref).parts for d in SKIP_DIRS)):
             continue
         rel = pa.relative_to(ref)
         pb = new / rel
@@ -108,6 +137,8 @@ def compare_trees(ref: Path, new: Path, rtol: float) -> tuple[int, int, list[str
         if pa.suffix == ".json":
             values += compare_json(json.loads(pa.read_text()), json.loads(pb.read_text()), rtol,
                                    str(rel), out)
+        elif pa.suffix == ".csv":
+            values += compare_csv(pa, pb, rtol, str(rel), out)
         else:
             values += compare_npz(pa, pb, rtol, str(rel), out)
     return files, values, out
