@@ -96,7 +96,7 @@ lint: $(ENV) ## ruff on the package and the tests
 # the benchmarks one at a time (side by side they would time each other), after the study
 # they copy or read is up to date; then the cost of an iteration, timed with make's own
 # job count (not JOBS=1); then the report that shows them
-bench: | $(ENV) ## timings and peak memory in results/bench/<stage>.json, then the report with them (~25 min)
+bench: | $(ENV) ## timings and peak memory in results/bench/<stage>.json, then the report with them (several minutes after make all)
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory JOBS=1 $(BENCH_TARGETS)
 	@$(MAKE) --no-print-directory iterate
