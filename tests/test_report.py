@@ -288,3 +288,30 @@ def test_the_scenario_figures_depend_on_the_scenarios_they_draw():
         m = re.search(rf"^{var} := (.*)$", text, re.M)
         assert m, f"{var} is not defined in mk/report.mk"
         assert tuple(m.group(1).split()) == group, (var, m.group(1), group)
+
+
+def test_the_k2_section_tabulates_the_convergence_record_and_says_when_there_is_none(tmp_path):
+    """Each family's members with their K², and the stage's deviation from the finest check
+    member computed from the record (4.2 % above a member at 6.348e-3 for 6.612e-3)."""
+    from pipeline.report.k2_accuracy import k2_lines
+
+    assert any("Not measured in this tree" in x for x in k2_lines(tmp_path))
+
+    def row(h, n, k2, k3):
+        return {"h_scale": h, "n_dof_u_sector": n, "K2_2_0": k2, "K2_3_0": k3}
+
+    prod = row(1.0, 46773, 6.6122e-3, 7.7699e-3)
+    fine = row(0.71, 356979, 6.3483e-3, 7.4562e-3)
+    rec = {"rows": [prod], "production": prod,
+           "similar_check": {"rows": [row(1.41, 84135, 6.5104e-3, 7.6477e-3), fine]},
+           "production_rel_dev_from_similar_finest_K2_2_0": (prod["K2_2_0"] - fine["K2_2_0"])
+           / fine["K2_2_0"],
+           "production_rel_dev_from_similar_finest_K2_3_0": (prod["K2_3_0"] - fine["K2_3_0"])
+           / fine["K2_3_0"]}
+    write_json(tmp_path / "piezo" / "convergence.json", rec, provenance())
+    text = "\n".join(k2_lines(tmp_path))
+    assert "| every size near the patches refined together | h = 0.71 | 356,979 | 6.3483 | " \
+           "7.4562 |" in text
+    assert "| the stage's size family (every size times h) | h = 1 | 46,773 | 6.6122 |" in text
+    assert "K² of (2,0) 4.2 % above it, of (3,0) 4.2 % above it" in text
+    assert "Not measured" not in text

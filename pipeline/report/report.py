@@ -23,6 +23,7 @@ from pipeline.core.io import atomic_path, read_json
 from pipeline.report.cases import case_root, case_section
 from pipeline.report.costs import cost_lines, verify_lines
 from pipeline.report.html import caption, html_page
+from pipeline.report.k2_accuracy import k2_lines
 from pipeline.report.paper_table import compare_rows, table_lines
 from pipeline.report.scenario_table import scenario_section
 from pipeline.report.values import load_paper_values
@@ -84,6 +85,7 @@ def write_report(results: str | Path, paper_values: str | Path, output: str | Pa
     lines.append("")
     lines += figure_lines(results, output)
     lines += cost_lines(results)
+    lines += k2_lines(results)
     lines += verify_lines()
     lines += summary_lines(results)
     text = "\n".join(lines) + "\n"
