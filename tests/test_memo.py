@@ -134,6 +134,31 @@ def test_a_record_that_cannot_be_written_does_not_fail_the_command(tmp_path, mon
     assert mm.Memo.from_env(args).rec is None
 
 
+def test_a_scratch_file_written_and_removed_is_no_output(tmp_path, monkeypatch):
+    """A run that writes a temporary mesh through atomic_path and deletes it (as the
+    convergence studies do) succeeds, and its record holds only the files that remain; a
+    run whose files are all gone gets no record."""
+    src, out, scratch = tmp_path / "in.toml", tmp_path / "out.json", tmp_path / "mesh.msh"
+    src.write_text("x")
+    _env(monkeypatch, tmp_path, src)
+    args = ["s", "a", "--out", str(out)]
+    m = mm.Memo.from_env(args)
+    m.start()
+    for path in (scratch, out):
+        with atomic_path(path) as tmp:
+            tmp.write_text("1")
+    scratch.unlink()
+    m.record()
+    assert set(mm.Memo.from_env(args).rec["outputs"]) == {str(out)}
+    m = mm.Memo.from_env(args + ["--again"])
+    m.start()
+    with atomic_path(scratch) as tmp:
+        tmp.write_text("1")
+    scratch.unlink()
+    m.record()
+    assert mm.Memo.from_env(args + ["--again"]).rec is None
+
+
 @pytest.mark.parametrize("env", [{"MEMO": "0"}, {"MAKEFLAGS": "B -j2 --jobserver-auth=3,4"},
                                  {"MAKEFLAGS": "Bk"}])
 def test_forced_runs_and_commands_run_by_hand_have_no_memo(tmp_path, monkeypatch, env):

@@ -176,9 +176,13 @@ class Memo:
     def record(self) -> None:
         """Record the prerequisites and the outputs (the files written) of a successful run.
 
-        A run that wrote none gets no record and always runs.
+        The outputs are the files written that still exist: a scratch file the run wrote
+        and removed again (a temporary mesh) is none. A run that left none gets no record
+        and always runs.
         """
-        outs = sorted(set(_WRITTEN[self.started:]))
+        outs = {}
+        for f in sorted(set(_WRITTEN[self.started:])):
+            with contextlib.suppress(OSError):
+                outs[f] = _stat(Path(f))
         if outs:
-            _write(self.path, {"args": self.args, "prereqs": self.prereqs,
-                               "outputs": {f: _stat(Path(f)) for f in outs}})
+            _write(self.path, {"args": self.args, "prereqs": self.prereqs, "outputs": outs})
