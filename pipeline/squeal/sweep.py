@@ -78,7 +78,7 @@ from pipeline.squeal.inputs import (
     with_contact_point,
 )
 from pipeline.squeal.linear import stability, wheel_energy
-from pipeline.squeal.model import Model, Track, contact_jacobian, real_system
+from pipeline.squeal.model import Model, RealSystem, Track, contact_jacobian, real_system
 from pipeline.squeal.rank_one import RankOne
 from pipeline.squeal.sweep_table import write_outputs
 
@@ -96,13 +96,13 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
     modes, _ = read_npz(modes_path)
     p = with_contact_point(load_params(curving_path, case_path), modes,
                                   str(modes_path))
+    creep = opmod.creep_factor(as_printed_contact(p), contact_from_params(p))
     ctx: dict[str, Any] = {
         "modes": {k: np.asarray(modes[k]) for k in MODE_KEYS},
         "params": p,
-        "creep_factor": opmod.creep_factor(as_printed_contact(p),
-                                           contact_from_params(p)),
+        "creep_factor": creep,
         # the contact at the params' own creepage and speed: the curving study's reference
-        "nominal_contact": None,
+        "nominal_contact": opmod.with_creep_factor(as_printed_contact(p), creep),
         "track": None, "coupling": None, "free_wheel": None, "scenarios": {},
         "inputs": [str(modes_path), str(curving_path)]
         + ([str(case_path)] if case_path is not None else []),
@@ -110,7 +110,6 @@ def context(modes_path, track_path, curving_path, scenario_jsons, coupling_path=
         "wheel_key": (str(modes_path), str(coupling_path), str(free_wheel_path),
                       tuple(str(x) for x in scenario_jsons), float(p["simulation.f_max_hz"])),
     }
-    ctx["nominal_contact"] = opmod.with_creep_factor(as_printed_contact(p), ctx["creep_factor"])
     if track_path is not None:
         arr, _ = read_npz(track_path)
         ctx["track"] = {k: np.asarray(arr[k]) for k in arr}
@@ -164,9 +163,8 @@ REGIME_CODE = {"stable": 0.0, "wheel": 1.0, "rail": 2.0}
 _RANK_ONE: dict[bytes, tuple[RankOne, np.ndarray]] = {}
 
 
-def _rank_one(ctx: dict, model: Model) -> tuple[RankOne, np.ndarray]:
-    """Return the rank-one solver of ``model``'s system and its start (built on first use)."""
-    rs = real_system(model)
+def _rank_one(ctx: dict, model: Model, rs: RealSystem) -> tuple[RankOne, np.ndarray]:
+    """Return the rank-one solver of the system ``rs`` of ``model`` and its start (made once)."""
     J0 = contact_jacobian(replace(model, contact=ctx["nominal_contact"]))
     key = hashlib.blake2b(b"".join(np.ascontiguousarray(x).tobytes()
                                    for x in (rs.A, rs.B, rs.C, J0)), digest_size=20).digest()
@@ -176,7 +174,8 @@ def _rank_one(ctx: dict, model: Model) -> tuple[RankOne, np.ndarray]:
     return _RANK_ONE[key]
 
 
-def _roots(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None) -> tuple:
+def _roots(model: Model, rs: RealSystem, rank_one: tuple[RankOne, np.ndarray] | None = None
+           ) -> tuple:
     """Return [(σ (1/s), f (Hz), label)] of the roots above 1 Hz by falling σ, the first's vector.
 
     The oscillatory roots above 1 Hz, as pipeline.squeal.regimes.fastest_root takes them,
@@ -198,7 +197,6 @@ def _roots(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None) -> 
             z = z[np.argsort(-z.real, kind="stable")]
             vectors = solver.vectors(z, J, slice(0, 2 * model.wheel.n))
             lab = np.argmax(wheel_energy(model, vectors), axis=0)
-            rs = real_system(model)
             v = regimes.inverse_iteration(rs.A + rs.B @ J @ rs.C[:2], z[0])
             return [(float(x.real), float(x.imag / (2 * np.pi)), model.wheel.labels[r])
                     for x, r in zip(z, lab, strict=True)], v
@@ -207,17 +205,21 @@ def _roots(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None) -> 
             eig[0]["_right"] if eig else None)
 
 
-def _stability_metrics(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None
-                       ) -> dict[str, float]:
-    """Metrics of the linearised squeal system of ``model`` (module card; :func:`_roots`)."""
-    roots, v = _roots(model, rank_one)
+def _stability_metrics(model: Model, rank_one: tuple[RankOne, np.ndarray] | None = None,
+                       rs: RealSystem | None = None) -> dict[str, float]:
+    """Metrics of the linearised squeal system of ``model`` (module card; :func:`_roots`).
+
+    ``rs``: ``model``'s real_system, if already assembled.
+    """
+    rs = real_system(model) if rs is None else rs
+    roots, v = _roots(model, rs, rank_one)
     top = roots[0] if roots else None   # the roots come by decreasing growth rate
     unstable = [r for r in roots if r[0] > 0]
     out = {"sigma_max_per_s": top[0] if top else float("nan"),
            "f_squeal_hz": top[1] if top else float("nan"),
            "n_unstable": float(len(unstable)), "squeal": float(bool(unstable))}
     # who leads the fastest root: its eigenvector's rail/wheel lateral velocity ratio
-    out["vr_over_vw"] = (regimes.rail_over_wheel(real_system(model), v) if top
+    out["vr_over_vw"] = (regimes.rail_over_wheel(rs, v) if top
                          else float("nan"))
     out["regime_code"] = (REGIME_CODE[regimes.regime(out)] if top else float("nan"))
     for lab in ("0_0", "2_0", "3_0"):   # the paper's squealing modes (§4.1)
@@ -270,7 +272,8 @@ def evaluate(ctx: dict, task: dict) -> dict:
     p = ctx["params"]
     if study == "curving":
         model = _model(ctx, s, task["gamma2"], task["speed_m_s"])
-        out = _stability_metrics(model, _rank_one(ctx, model))
+        rs = real_system(model)
+        out = _stability_metrics(model, _rank_one(ctx, model, rs), rs)
     elif study == "detuning":
         b, f, wheel_metrics = _detuned_wheel(ctx, s, task["detune_L"])
         ss = {"A": b.A, "B": b.B, "C_disp": b.C_disp, "C_vel": b.C_vel, "A_qdd": b.A_qdd,
