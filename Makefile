@@ -103,6 +103,7 @@ bench: | $(ENV) ## timings and peak memory in results/bench/<stage>.json, then t
 	@$(MAKE) --no-print-directory report
 
 convergence: $(CONV_TARGETS) ## mesh and time-step convergence studies (observed orders; ~12 min with -j2, 9 GB)
+	@if [ -f $(REPORT) ]; then $(PIPE_RUN) $(REPORT_ARGS); fi
 
 help: ## this list
 	@echo "wheelsqueal: railway wheel squeal with piezoelectric shunts"

@@ -17,13 +17,15 @@ FIG18_19_SCEN := baseline case3_r_2_0 case4_rl_multi
 
 .SECONDEXPANSION:
 GROUPED += $(REPORT) $(R)/report.html
-# (the iteration costs of `make iterate` and the K² study of `make convergence`, when
-# measured, are shown too: each a prerequisite only once its file exists, which `make all`
-# never remakes: see `iterate` below and CONV_TARGETS)
+# (the iteration costs of `make iterate`, when measured, are shown too: a prerequisite
+# only once the file exists, and one make never remakes: see `iterate` below. The K²
+# study of `make convergence` is shown when it exists but is no prerequisite, since its
+# rule would rerun the nine-minute study inside `make all` after every solver edit;
+# `make convergence` redraws the report itself.)
+REPORT_ARGS = report report --results $(R) --paper params/paper_values.toml --out $(REPORT)
 $(REPORT) $(R)/report.html &: $(SRC.report.report) params/paper_values.toml params/paper_case.toml \
-           $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) \
-           $(wildcard $(R)/bench/iterate.json $(R)/piezo/convergence.json) | $(ENV)
-	$(PIPE) report report --results $(R) --paper params/paper_values.toml --out $(REPORT)
+           $$(filter-out $(REPORT) $(R)/report.html,$$(ALL_TARGETS)) $(wildcard $(R)/bench/iterate.json) | $(ENV)
+	$(PIPE) $(REPORT_ARGS)
 
 report: $(REPORT) ## results/report.md and report.html (self-contained): the paper's numbers beside ours, every figure
 .PHONY: report

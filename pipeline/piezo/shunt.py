@@ -201,7 +201,7 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
     omega = np.asarray(omega, dtype=float)
     om2 = np.asarray(omega2_short, dtype=float)
     rho = np.zeros(c) if rho is None else np.asarray(rho, dtype=float)
-    phi_in = np.asarray(phi_in, dtype=float)
+    phi_in = np.asarray(phi_in)
     out = np.empty(omega.size, dtype=complex)
     for lo in range(0, omega.size, _BATCH):
         w = omega[lo : lo + _BATCH]

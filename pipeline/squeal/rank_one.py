@@ -35,7 +35,8 @@ the root and left out of the secular function, whose other roots are iterated. T
 accepted only if every root converged within ``max_steps``, every step was finite,
 and the roots sum to the trace of Λ + u wᵀ; otherwise :meth:`RankOne.roots`
 returns None, the caller solves the matrix with LAPACK and restarts the iteration
-from those roots (tests compare both over the map's slopes).
+from those roots (tests compare both over the map's slopes). The eigenvector of a root
+z is V (z − Λ)⁻¹ u, from the same diagonal form (:meth:`RankOne.vectors`).
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ class RankOne:
         """
         if J[1, 0] != 0.0 or J[1, 1] != self.k_h:
             return None
-        w = J[0, 0] * self.Vc[0] + J[0, 1] * self.Vc[1]
+        w = self._w(J)
         r = self.u * w
         fixed = _deflated(self.lam, r)
         z = _aberth(self.lam[~fixed], r[~fixed], _without_nearest(self.last, self.lam[fixed]))
@@ -92,6 +93,10 @@ class RankOne:
         self.last = z
         return z
 
+    def _w(self, J: np.ndarray) -> np.ndarray:
+        """Return w = Vᵀ g, g = J[0, 0] c0 + J[0, 1] c1 (module card)."""
+        return J[0, 0] * self.Vc[0] + J[0, 1] * self.Vc[1]
+
     def vectors(self, z: np.ndarray, J: np.ndarray, rows=slice(None)) -> np.ndarray:
         """Right eigenvectors of A + B J C at its roots ``z`` (columns, unnormalised, ``rows``).
 
@@ -101,7 +106,7 @@ class RankOne:
         w_i/(1 − Σ_{k≠i} u_k w_k/(λ_i − λ_k)) (exact where u_i = 0, e_i where w_i = 0).
         """
         z = np.asarray(z, dtype=complex)
-        w = J[0, 0] * self.Vc[0] + J[0, 1] * self.Vc[1]
+        w = self._w(J)
         with np.errstate(divide="ignore", invalid="ignore"):
             Y = self.u[:, None] / (z[None, :] - self.lam[:, None])
         for j in np.flatnonzero(~np.all(np.isfinite(Y), axis=0)):
