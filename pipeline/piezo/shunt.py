@@ -153,8 +153,8 @@ def peak_damping(H: np.ndarray, H_static: float) -> float:
     return 1.0 / (2.0 * np.max(np.abs(np.asarray(H) / H_static)))
 
 
-#: frequencies per batched solve of :func:`reduced_receptance` (bounds its memory: 256
-#: systems of 60 unknowns are 15 MB)
+#: frequencies per batch of :func:`reduced_receptance` (bounds its memory: the whole-system
+#: fallback of 256 frequencies at 60 unknowns is 15 MB)
 _BATCH = 256
 
 #: smallest |Ω_i² − ω² + d_i(ω)| / Ω_i² at which :func:`reduced_receptance` eliminates the
@@ -179,7 +179,7 @@ def reduced_receptance(omega: np.ndarray, omega2_short: np.ndarray, Theta: np.nd
     The modal block is diagonal, so q = D⁻¹ (φ_in f + Θ V) is eliminated and only the
     circuits' Schur complement is solved at each ω,
 
-        (Θᵀ D⁻¹ Θ + C_eff + Y/(jω)) V = −(ρ + Θᵀ D⁻¹ φ_in) f:
+        (Θᵀ D⁻¹ Θ + C_eff + Y/(jω)) V = −(ρ + Θᵀ D⁻¹ φ_in) f
 
     (c × c instead of (k + c) × (k + c)). Where some |D_i| is below
     :data:`_SAFE_DETUNING` Ω_i² (an undamped mode at its own frequency, where that
